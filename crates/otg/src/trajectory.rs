@@ -1,0 +1,85 @@
+//! The synchronized multi-DoF result of [`crate::plan`].
+
+use crate::input::MAX_DOFS;
+use crate::profile::Profile;
+use lissom_math::Real;
+
+/// Position extrema of one DoF over the trajectory.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PositionExtrema {
+    /// Smallest position.
+    pub min: Real,
+    /// Time at which it is reached [s].
+    pub t_min_s: Real,
+    /// Largest position.
+    pub max: Real,
+    /// Time at which it is reached [s].
+    pub t_max_s: Real,
+}
+
+/// A planned trajectory: one [`Profile`] per DoF, a common duration, and the duration each
+/// DoF would need on its own.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Trajectory {
+    pub(crate) dofs: usize,
+    pub(crate) duration_s: Real,
+    pub(crate) profiles: [Profile; MAX_DOFS],
+    pub(crate) independent_min_durations_s: [Real; MAX_DOFS],
+}
+
+impl Default for Trajectory {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Trajectory {
+    /// An empty trajectory (0 DoFs, zero duration), to be filled by [`crate::plan`].
+    pub fn new() -> Self {
+        Self {
+            dofs: 0,
+            duration_s: 0.0,
+            profiles: [Profile::start(0.0, 0.0, 0.0); MAX_DOFS],
+            independent_min_durations_s: [0.0; MAX_DOFS],
+        }
+    }
+
+    /// Number of DoFs.
+    pub fn dofs(&self) -> usize {
+        self.dofs
+    }
+
+    /// Duration [s]: when the last DoF reaches its target.
+    pub fn duration_s(&self) -> Real {
+        self.duration_s
+    }
+
+    /// For each DoF, the shortest duration it could reach its target in on its own [s].
+    pub fn independent_min_durations_s(&self) -> &[Real] {
+        &self.independent_min_durations_s[..self.dofs]
+    }
+
+    /// The profile of DoF `dof`.
+    pub fn profile(&self, dof: usize) -> &Profile {
+        &self.profiles[dof]
+    }
+
+    /// State at time `t_s` written into the first `dofs` entries of each slice. Before 0 the
+    /// start is held; after the end each DoF keeps its final acceleration.
+    pub fn at(&self, t_s: Real, position: &mut [Real], velocity: &mut [Real], acceleration: &mut [Real], jerk: &mut [Real]) {
+        let n = self.dofs.min(position.len()).min(velocity.len()).min(acceleration.len()).min(jerk.len());
+        for i in 0..n {
+            let (p, v, a, j) = self.profiles[i].at(t_s);
+            position[i] = p;
+            velocity[i] = v;
+            acceleration[i] = a;
+            jerk[i] = j;
+        }
+    }
+
+    /// Position extrema of DoF `dof` over `[0, duration]`.
+    pub fn position_extrema(&self, dof: usize) -> PositionExtrema {
+        let (min, t_min_s, max, t_max_s) = self.profiles[dof].position_extrema();
+        PositionExtrema { min, t_min_s, max, t_max_s }
+    }
+}

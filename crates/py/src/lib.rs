@@ -1,0 +1,16 @@
+//! The `lissom._native` extension module: the only crate that knows Python exists.
+//!
+//! Each submodule file registers its own classes and functions; `errors.rs` maps every Rust
+//! error to a named Python exception (all subclass `ValueError` where the input is at fault).
+use pyo3::prelude::*;
+
+mod errors;
+mod otg;
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    errors::register(m)?;
+    otg::register(m)?;
+    Ok(())
+}
