@@ -1,12 +1,192 @@
 //! Planning: from an [`Input`] to a synchronized [`Trajectory`].
+//!
+//! 1. **Brake** (`brake.rs`): a DoF whose current state is outside its limits first brakes
+//!    back into them.
+//! 2. **Feasible durations** (`block.rs`): for each DoF, the set of durations it can end in,
+//!    `[t_min, inf)` minus up to two blocked gaps, from the reachable interval of
+//!    `step1.rs`.
+//! 3. **Synchronization**: the smallest duration that every synchronized DoF can make, among
+//!    the DoFs' minima, the right ends of their gaps and the minimum duration (rounded up to
+//!    whole cycles when durations are discrete).
+//! 4. **Fixed-duration profiles** (`step2.rs`) for every DoF at that duration; with phase
+//!    synchronization, collinear problems instead scale the limiting DoF's profile.
 
-use crate::input::Input;
+use crate::block::{analyze, Feasible};
+use crate::brake::{position_brake, velocity_brake};
+use crate::dof::DofProblem;
+use crate::input::{ControlInterface, DurationDiscretization, Input, Synchronization, MAX_DOFS};
+use crate::profile::Profile;
+use crate::shape::Shape;
+use crate::step2::shape_at;
 use crate::trajectory::Trajectory;
 use crate::validate::{validate, PlanError};
+use crate::velocity::Limits;
+use lissom_math::{tol, Real};
+
+/// Per-DoF working data.
+#[derive(Clone, Copy)]
+struct Dof {
+    brake: Shape,
+    brake_s: Real,
+    problem: DofProblem,
+    feasible: Feasible,
+    /// Joins the common duration.
+    synchronized: bool,
+}
 
 /// Plan the time-optimal synchronized trajectory for `input` into `trajectory`.
+///
+/// On error `trajectory` is left in an unspecified but valid state.
 pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError> {
     validate(input)?;
-    let _ = trajectory;
-    Err(PlanError::ExtremalProfile { dof: 0 })
+    let n = input.dofs;
+    let velocity_interface = input.control_interface == ControlInterface::Velocity;
+    let mut dofs: [Option<Dof>; MAX_DOFS] = [None; MAX_DOFS];
+    trajectory.dofs = n;
+    for i in 0..n {
+        let (p0, v0, a0) = (input.current_position[i], input.current_velocity[i], input.current_acceleration[i]);
+        trajectory.profiles[i] = Profile::start(p0, v0, a0);
+        trajectory.independent_min_durations_s[i] = 0.0;
+        if !input.enabled[i] {
+            continue;
+        }
+        let lim = Limits { vmax: input.max_velocity[i], vmin: input.vmin(i), amax: input.max_acceleration[i], amin: input.amin(i), jerk: input.max_jerk[i] };
+        let brake = if velocity_interface { velocity_brake(a0, &lim) } else { position_brake(v0, a0, &lim) };
+        let after = brake.run(v0, a0);
+        let problem = DofProblem {
+            v0: after.v,
+            a0: after.a,
+            vf: input.target_velocity[i],
+            af: input.target_acceleration[i],
+            pd: input.target_position[i] - (p0 + after.p),
+            lim,
+            velocity_interface,
+        };
+        let feasible = analyze(&problem).ok_or(PlanError::ExtremalProfile { dof: i })?;
+        let brake_s = brake.duration();
+        trajectory.independent_min_durations_s[i] = brake_s + feasible.t_min;
+        let at_rest_target = input.target_velocity[i] == 0.0 && input.target_acceleration[i] == 0.0;
+        let synchronized = match input.synchronization {
+            Synchronization::None => false,
+            Synchronization::TimeIfNecessary => !at_rest_target,
+            Synchronization::Time | Synchronization::Phase => true,
+        };
+        dofs[i] = Some(Dof { brake, brake_s, problem, feasible, synchronized });
+    }
+
+    let round = |t: Real| -> Real {
+        match input.duration_discretization {
+            DurationDiscretization::Continuous => t,
+            DurationDiscretization::Discrete => {
+                let c = input.cycle_s;
+                let k = (t / c - 1e-9).ceil().max(0.0);
+                k * c
+            }
+        }
+    };
+    let minimum = input.minimum_duration_s.unwrap_or(0.0);
+
+    // The common duration: scan candidates in increasing order.
+    let mut t_sync: Real = 0.0;
+    let any_sync = dofs[..n].iter().flatten().any(|d| d.synchronized);
+    if any_sync {
+        let fits = |t: Real, d: &Dof| d.feasible.contains(t - d.brake_s);
+        let mut t = round(dofs[..n].iter().flatten().filter(|d| d.synchronized).map(|d| d.brake_s + d.feasible.t_min).fold(minimum, Real::max));
+        let mut found = false;
+        // Each pass either accepts `t` or moves it to the next candidate that lifts a block;
+        // a DoF has at most MAX_BLOCKS gaps, so this ends.
+        for _ in 0..(MAX_DOFS * (crate::block::MAX_BLOCKS + 2)) {
+            let mut next = t;
+            for d in dofs[..n].iter().flatten().filter(|d| d.synchronized) {
+                if !fits(t, d) {
+                    next = next.max(round(d.brake_s + d.feasible.next_from(t - d.brake_s)));
+                }
+            }
+            if next == t {
+                found = true;
+                break;
+            }
+            t = next;
+        }
+        if !found {
+            return Err(PlanError::Synchronization { dof: 0, duration_s: t });
+        }
+        t_sync = t;
+    }
+    if t_sync > tol::MAX_DURATION_S {
+        return Err(PlanError::Duration { duration_s: t_sync, max_s: tol::MAX_DURATION_S });
+    }
+
+    let phase = input.synchronization == Synchronization::Phase && try_phase(input, &dofs[..n], t_sync, trajectory);
+    if !phase {
+        for i in 0..n {
+            let Some(d) = &dofs[i] else { continue };
+            let t_main = if d.synchronized { t_sync - d.brake_s } else { round(d.brake_s + d.feasible.t_min).max(minimum) - d.brake_s };
+            let t_main = if d.synchronized { t_main } else { d.feasible.next_from(t_main) };
+            let main = shape_at(&d.problem, t_main).ok_or(PlanError::Synchronization { dof: i, duration_s: t_main + d.brake_s })?;
+            let prof = &mut trajectory.profiles[i];
+            if !(d.brake.pieces().all(|(t, j)| prof.push(t, j)) && main.pieces().all(|(t, j)| prof.push(t, j))) {
+                return Err(PlanError::Synchronization { dof: i, duration_s: t_sync });
+            }
+        }
+    }
+    trajectory.duration_s = trajectory.profiles[..n].iter().map(Profile::duration).fold(t_sync, Real::max);
+    if trajectory.duration_s > tol::MAX_DURATION_S {
+        return Err(PlanError::Duration { duration_s: trajectory.duration_s, max_s: tol::MAX_DURATION_S });
+    }
+    Ok(())
+}
+
+/// Phase synchronization: when every DoF's (displacement, v0, a0, vf, af) is a multiple of
+/// the limiting DoF's, give every DoF the limiting DoF's pieces with proportionally scaled
+/// jerk, so the motion is a straight line in joint space. Returns `false` (and leaves the
+/// trajectory untouched) when the problem is not collinear or a scaled profile breaks a limit.
+fn try_phase(input: &Input, dofs: &[Option<Dof>], t_sync: Real, trajectory: &mut Trajectory) -> bool {
+    let feature = |d: &Dof| [d.problem.pd, d.problem.v0, d.problem.a0, d.problem.vf, d.problem.af];
+    // The limiting DoF: the synchronized one with the longest own minimum.
+    let Some((k, lead)) = dofs.iter().enumerate().filter_map(|(i, d)| d.as_ref().map(|d| (i, d))).max_by(|a, b| a.1.feasible.t_min.total_cmp(&b.1.feasible.t_min)) else {
+        return false;
+    };
+    if dofs.iter().flatten().any(|d| d.brake_s > 0.0 || !d.synchronized) {
+        return false;
+    }
+    let fk = feature(lead);
+    let Some(m) = (0..5).max_by(|&a, &b| fk[a].abs().total_cmp(&fk[b].abs())) else { return false };
+    if fk[m] == 0.0 {
+        return false;
+    }
+    let Some(lead_shape) = shape_at(&lead.problem, t_sync) else { return false };
+    let mut scaled: [Shape; MAX_DOFS] = [Shape::new(); MAX_DOFS];
+    for (i, d) in dofs.iter().enumerate() {
+        let Some(d) = d else { continue };
+        let fi = feature(d);
+        let r = fi[m] / fk[m];
+        let scale = fk.iter().fold(1.0, |s: Real, x| s.max(x.abs()));
+        if (0..5).any(|c| (fi[c] - r * fk[c]).abs() > 1e-12 * scale * (1.0 + r.abs())) {
+            return false;
+        }
+        let s = if i == k { lead_shape } else { lead_shape.scaled(r) };
+        let run = s.run(d.problem.v0, d.problem.a0);
+        let l = &d.problem.lim;
+        let vs = 1e-12 * (1.0 + l.vmax.abs().max(l.vmin.abs()));
+        let as_ = 1e-12 * (1.0 + l.amax.max(-l.amin));
+        let jerk_ok = s.pieces().all(|(_, j)| j.abs() <= l.jerk * (1.0 + 1e-12));
+        if !(jerk_ok && run.v_hi <= l.vmax + vs && run.v_lo >= l.vmin - vs && run.a_hi <= l.amax + as_ && run.a_lo >= l.amin - as_) {
+            return false;
+        }
+        if (run.p - d.problem.pd).abs() > 1e-10 * (1.0 + d.problem.pd.abs()) {
+            return false;
+        }
+        scaled[i] = s;
+    }
+    let _ = input;
+    for (i, d) in dofs.iter().enumerate() {
+        if d.is_some() {
+            let prof = &mut trajectory.profiles[i];
+            if !scaled[i].pieces().all(|(t, j)| prof.push(t, j)) {
+                return false;
+            }
+        }
+    }
+    true
 }

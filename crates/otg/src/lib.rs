@@ -19,12 +19,13 @@
 #![forbid(unsafe_code)]
 
 mod block;
+mod dof;
 mod brake;
 mod calculator;
 mod generator;
 mod input;
 mod profile;
-mod roots;
+mod shape;
 mod step1;
 mod step2;
 mod trajectory;

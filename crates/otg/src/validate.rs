@@ -229,8 +229,8 @@ pub fn validate(input: &Input) -> Result<(), InputError> {
             // approach. Ruckig's rule is the forward one; we use the same so that both
             // libraries accept the same targets.
             let slack = 1e-12 * (1.0 + vmax.abs().max(vmin.abs()));
-            let over_up = af > 0.0 && vf + af * af / (2.0 * jmax) > vmax + slack;
-            let over_down = af < 0.0 && vf - af * af / (2.0 * jmax) < vmin - slack;
+            let over_up = af < 0.0 && vf + af * af / (2.0 * jmax) > vmax + slack;
+            let over_down = af > 0.0 && vf - af * af / (2.0 * jmax) < vmin - slack;
             if over_up || over_down {
                 return Err(InputError::TargetAccelerationUnreachable { dof, value: af, velocity: vf });
             }

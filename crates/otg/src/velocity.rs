@@ -1,1 +1,90 @@
-//! (in progress)
+//! Second-order building blocks: changing velocity and acceleration under a jerk limit.
+//!
+//! With position ignored, going from `(v0, a0)` to `(v1, a1)` in minimum time takes at most
+//! three constant-jerk pieces: a ramp to a peak (or valley) acceleration, a plateau at the
+//! acceleration limit when the peak would exceed it, and a ramp to `a1`. Whether the middle
+//! extreme is a peak or a valley follows from comparing the wanted velocity change with what
+//! the direct ramp `a0 -> a1` gives on its own.
+
+use crate::shape::Shape;
+use lissom_math::{sqrt_pos, Real};
+
+/// Per-DoF kinematic limits in the orientation being solved.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    /// Upper velocity limit.
+    pub vmax: Real,
+    /// Lower velocity limit (<= vmax).
+    pub vmin: Real,
+    /// Upper acceleration limit (> 0).
+    pub amax: Real,
+    /// Lower acceleration limit (< 0).
+    pub amin: Real,
+    /// Jerk limit (> 0).
+    pub jerk: Real,
+}
+
+impl Limits {
+    /// The limits seen by the mirrored problem (every p, v, a negated).
+    #[inline]
+    pub fn mirrored(&self) -> Self {
+        Self { vmax: -self.vmin, vmin: -self.vmax, amax: -self.amin, amin: -self.amax, jerk: self.jerk }
+    }
+}
+
+/// Append to `shape` the minimum-time pieces from `(v0, a0)` to `(v1, a1)`.
+/// Accelerations must lie within `[amin, amax]`. Returns `false` if no such profile exists.
+pub fn append_velocity_change(shape: &mut Shape, v0: Real, a0: Real, v1: Real, a1: Real, lim: &Limits) -> bool {
+    let j = lim.jerk;
+    let dv = v1 - v0;
+    // Velocity gained by the direct ramp a0 -> a1.
+    let direct = if a1 >= a0 { (a1 * a1 - a0 * a0) / (2.0 * j) } else { (a0 * a0 - a1 * a1) / (2.0 * j) };
+    let half_sum_sq = (a0 * a0 + a1 * a1) / 2.0;
+    if dv >= direct {
+        let peak = sqrt_pos(j * dv + half_sum_sq);
+        if peak <= lim.amax {
+            shape.push(((peak - a0) / j).max(0.0), j) && shape.push(((peak - a1) / j).max(0.0), -j)
+        } else {
+            let plateau = (dv - (2.0 * lim.amax * lim.amax - a0 * a0 - a1 * a1) / (2.0 * j)) / lim.amax;
+            shape.push(((lim.amax - a0) / j).max(0.0), j)
+                && shape.push(plateau.max(0.0), 0.0)
+                && shape.push(((lim.amax - a1) / j).max(0.0), -j)
+        }
+    } else {
+        let valley = -sqrt_pos(half_sum_sq - j * dv);
+        if valley >= lim.amin {
+            shape.push(((a0 - valley) / j).max(0.0), -j) && shape.push(((a1 - valley) / j).max(0.0), j)
+        } else {
+            let plateau = (dv - (a0 * a0 + a1 * a1 - 2.0 * lim.amin * lim.amin) / (2.0 * j)) / lim.amin;
+            shape.push(((a0 - lim.amin) / j).max(0.0), -j)
+                && shape.push(plateau.max(0.0), 0.0)
+                && shape.push(((a1 - lim.amin) / j).max(0.0), j)
+        }
+    }
+}
+
+/// Minimum time to go from `(v0, a0)` to `(v1, a1)` (position free).
+pub fn velocity_change_time(v0: Real, a0: Real, v1: Real, a1: Real, lim: &Limits) -> Real {
+    let mut s = Shape::new();
+    if append_velocity_change(&mut s, v0, a0, v1, a1, lim) {
+        s.duration()
+    } else {
+        Real::INFINITY
+    }
+}
+
+/// Velocity interface, fixed duration: the pieces of duration `t` from acceleration `a0` to
+/// `a1` that gain the most velocity (a ramp up to a peak, a plateau at `amax` when the peak
+/// is capped, a ramp down). `None` when `t` is shorter than the direct ramp.
+pub fn most_velocity_gain(t: Real, a0: Real, a1: Real, lim: &Limits) -> Option<Shape> {
+    let j = lim.jerk;
+    let direct_t = (a1 - a0).abs() / j;
+    if !(t >= direct_t * (1.0 - 1e-15) - 1e-300) {
+        return None;
+    }
+    let peak = ((j * t + a0 + a1) / 2.0).min(lim.amax);
+    let plateau = t - (2.0 * peak - a0 - a1) / j;
+    let mut s = Shape::new();
+    let ok = s.push(((peak - a0) / j).max(0.0), j) && s.push(plateau.max(0.0), 0.0) && s.push(((peak - a1) / j).max(0.0), -j);
+    ok.then_some(s)
+}
