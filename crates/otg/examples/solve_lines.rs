@@ -10,7 +10,10 @@ fn main() {
     let stdin = std::io::stdin();
     for line in stdin.lock().lines() {
         let Ok(line) = line else { break };
-        let x: Vec<f64> = line.split_whitespace().filter_map(|s| s.parse().ok()).collect();
+        let x: Vec<f64> = line
+            .split_whitespace()
+            .filter_map(|s| s.parse().ok())
+            .collect();
         if x.len() < 2 {
             continue;
         }
@@ -42,11 +45,26 @@ fn main() {
                 for i in 0..n {
                     let p = traj.profile(i);
                     let (pe, ve, ae, _) = p.at(traj.duration_s());
-                    err = err.max((pe - inp.target_position[i]).abs()).max((ve - inp.target_velocity[i]).abs()).max((ae - inp.target_acceleration[i]).abs());
-                    let (ev, ea, ej) = p.limit_excess(-inp.max_velocity[i], inp.max_velocity[i], -inp.max_acceleration[i], inp.max_acceleration[i], inp.max_jerk[i]);
+                    err = err
+                        .max((pe - inp.target_position[i]).abs())
+                        .max((ve - inp.target_velocity[i]).abs())
+                        .max((ae - inp.target_acceleration[i]).abs());
+                    let (ev, ea, ej) = p.limit_excess(
+                        -inp.max_velocity[i],
+                        inp.max_velocity[i],
+                        -inp.max_acceleration[i],
+                        inp.max_acceleration[i],
+                        inp.max_jerk[i],
+                    );
                     lim = lim.max(ev).max(ea).max(ej);
                 }
-                println!("ok {:.17e} {:.3e} {:.3e} {:?}", traj.duration_s(), err, lim, traj.independent_min_durations_s());
+                println!(
+                    "ok {:.17e} {:.3e} {:.3e} {:?}",
+                    traj.duration_s(),
+                    err,
+                    lim,
+                    traj.independent_min_durations_s()
+                );
             }
             Err(e) => println!("err {e}"),
         }

@@ -30,7 +30,10 @@ pub struct Feasible {
 impl Feasible {
     /// Whether `t` lies in the feasible set.
     pub fn contains(&self, t: Real) -> bool {
-        t >= self.t_min && !self.blocks[..self.n_blocks].iter().any(|&(l, r)| t > l && t < r)
+        t >= self.t_min
+            && !self.blocks[..self.n_blocks]
+                .iter()
+                .any(|&(l, r)| t > l && t < r)
     }
 
     /// The smallest feasible duration >= `t`.
@@ -71,8 +74,16 @@ fn refine(problem: &DofProblem, mut a: Real, mut b: Real, a_ok: bool) -> Real {
 fn root(f: &dyn Fn(Real) -> Real, mut a: Real, mut b: Real, mut fa: Real, mut fb: Real) -> Real {
     let mut side = 0i8;
     for _ in 0..100 {
-        let secant = if fa.is_finite() && fb.is_finite() && fa != fb { b - fb * (b - a) / (fb - fa) } else { Real::NAN };
-        let m = if secant > a.min(b) && secant < a.max(b) { secant } else { 0.5 * (a + b) };
+        let secant = if fa.is_finite() && fb.is_finite() && fa != fb {
+            b - fb * (b - a) / (fb - fa)
+        } else {
+            Real::NAN
+        };
+        let m = if secant > a.min(b) && secant < a.max(b) {
+            secant
+        } else {
+            0.5 * (a + b)
+        };
         if !(m != a && m != b) {
             break;
         }
@@ -135,7 +146,11 @@ fn extremum(f: &dyn Fn(Real) -> Real, mut a: Real, mut b: Real, sign: Real) -> R
 /// Analyze one DoF. `None` when no duration is feasible (for example a zero velocity limit
 /// with a displacement to travel).
 pub fn analyze(problem: &DofProblem) -> Option<Feasible> {
-    let mut out = Feasible { t_min: Real::NAN, blocks: [(0.0, 0.0); MAX_BLOCKS], n_blocks: 0 };
+    let mut out = Feasible {
+        t_min: Real::NAN,
+        blocks: [(0.0, 0.0); MAX_BLOCKS],
+        n_blocks: 0,
+    };
     let record = |t: Real, to_feasible: bool, out: &mut Feasible| {
         if to_feasible {
             if out.t_min.is_nan() {
@@ -182,7 +197,8 @@ pub fn analyze(problem: &DofProblem) -> Option<Feasible> {
                 let ta = t0 + (t_lin - t0) * sq(k as Real / SCAN_POINTS as Real);
                 let tb = t0 + (t_lin - t0) * sq((k + 1) as Real / SCAN_POINTS as Real);
                 // An end of the reachable interval crosses the goal: a candidate edge.
-                if a.is_finite() && b.is_finite() && (a >= 0.0) != (b >= 0.0) && n_grid < grid.len() {
+                if a.is_finite() && b.is_finite() && (a >= 0.0) != (b >= 0.0) && n_grid < grid.len()
+                {
                     grid[n_grid] = root(f, ta, tb, a, b);
                     n_grid += 1;
                 }

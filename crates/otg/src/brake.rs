@@ -10,44 +10,81 @@ use crate::shape::Shape;
 use crate::velocity::Limits;
 use lissom_math::Real;
 
+/// Whether the state is above the limits or must cross `vmax` (beyond round-off: a brake
+/// that ends exactly on a limit must not trigger another).
 fn overshoots_up(v: Real, a: Real, lim: &Limits) -> bool {
-    a > lim.amax || v > lim.vmax || (a > 0.0 && v + a * a / (2.0 * lim.jerk) > lim.vmax)
+    let v_eps = 1e-12 * (1.0 + lim.vmax.abs().max(lim.vmin.abs()));
+    let a_eps = 1e-12 * (1.0 + lim.amax.max(-lim.amin));
+    a > lim.amax + a_eps
+        || v > lim.vmax + v_eps
+        || (a > 0.0 && v + a * a / (2.0 * lim.jerk) > lim.vmax + v_eps)
 }
 
 /// Brake pieces for the position interface (velocity and acceleration limits).
 pub fn position_brake(v0: Real, a0: Real, lim: &Limits) -> Shape {
-    if overshoots_up(v0, a0, lim) {
-        return brake_down(v0, a0, lim);
+    // First the acceleration back inside its limits, then the velocity. A velocity brake can
+    // end in a state that must overshoot the opposite limit (the deceleration was already too
+    // strong); then that overshoot is braked in turn.
+    let mut s = velocity_brake(a0, lim);
+    let mirror = lim.mirrored();
+    for _ in 0..2 {
+        let r = s.run(v0, a0);
+        let (v, a) = (r.v, r.a);
+        let phase = if overshoots_up(v, a, lim) {
+            brake_down(v, a, lim)
+        } else if overshoots_up(-v, -a, &mirror) {
+            brake_down(-v, -a, &mirror).scaled(-1.0)
+        } else {
+            break;
+        };
+        if phase.is_empty() || !s.extend(&phase) {
+            break;
+        }
     }
-    if overshoots_up(-v0, -a0, &lim.mirrored()) {
-        return brake_down(-v0, -a0, &lim.mirrored()).scaled(-1.0);
-    }
-    Shape::new()
+    s
 }
 
-/// Brake for an upward violation: jerk `-j` until safe, holding `amin` if reached.
+/// Brake for an upward violation (acceleration already within limits): jerk `-j` until the
+/// velocity is back at `vmax`, holding the strongest deceleration that does not carry the
+/// velocity past `vmin` afterwards.
 fn brake_down(v0: Real, a0: Real, lim: &Limits) -> Shape {
     let j = lim.jerk;
     let mut s = Shape::new();
-    // Time for the acceleration to come back under amax.
-    let t_acc = ((a0 - lim.amax) / j).max(0.0);
-    // The invariant v + a^2/(2j) (for a > 0) shows whether the velocity can stay under vmax
-    // once a reaches zero; if not, keep braking until v is back at vmax with a < 0.
-    let velocity_ok_at_zero = if a0 > 0.0 { v0 + a0 * a0 / (2.0 * j) <= lim.vmax } else { v0 <= lim.vmax };
-    if velocity_ok_at_zero {
-        s.push(t_acc, -j);
-        return s;
+    // |a| <= sqrt(2 j (vmax - vmin)) at the moment v is back at vmax, so that ramping the
+    // acceleration to zero afterwards does not carry the velocity below vmin.
+    let floor = lim
+        .amin
+        .max(-(2.0 * j * (lim.vmax - lim.vmin)).max(0.0).sqrt());
+    let (mut v, mut a) = (v0, a0);
+    if a < floor {
+        // Decelerating harder than the floor: ease off while the velocity falls to vmax.
+        let t_floor = (floor - a) / j;
+        let disc = a * a - 2.0 * j * (v - lim.vmax);
+        if disc >= 0.0 {
+            let t_v = (-a - disc.sqrt()) / j;
+            if t_v <= t_floor {
+                s.push(t_v.max(0.0), j);
+                return s;
+            }
+        }
+        s.push(t_floor, j);
+        v += a * t_floor + j * t_floor * t_floor / 2.0;
+        a = floor;
     }
-    // v(t) = v0 + a0 t - j t^2 / 2 = vmax, the root after the velocity peak.
-    let disc = a0 * a0 + 2.0 * j * (v0 - lim.vmax);
-    let t_vel = (a0 + disc.max(0.0).sqrt()) / j;
-    let t_to_amin = (a0 - lim.amin) / j;
-    if t_vel <= t_to_amin {
-        s.push(t_vel.max(t_acc), -j);
+    // v(t) = v + a t - j t^2 / 2 = vmax, the root after the velocity peak.
+    let disc = a * a + 2.0 * j * (v - lim.vmax);
+    let t_vel = (a + disc.max(0.0).sqrt()) / j;
+    let t_to_floor = ((a - floor) / j).max(0.0);
+    if t_vel <= t_to_floor {
+        s.push(t_vel.max(0.0), -j);
     } else {
-        let v_at = v0 + a0 * t_to_amin - j * t_to_amin * t_to_amin / 2.0;
-        let hold = ((lim.vmax - v_at) / lim.amin).max(0.0);
-        s.push(t_to_amin.max(0.0), -j);
+        let v_at = v + a * t_to_floor - j * t_to_floor * t_to_floor / 2.0;
+        let hold = if floor < 0.0 {
+            ((lim.vmax - v_at) / floor).max(0.0)
+        } else {
+            0.0
+        };
+        s.push(t_to_floor, -j);
         s.push(hold, 0.0);
     }
     s

@@ -44,14 +44,28 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
     let mut dofs: [Option<Dof>; MAX_DOFS] = [None; MAX_DOFS];
     trajectory.dofs = n;
     for i in 0..n {
-        let (p0, v0, a0) = (input.current_position[i], input.current_velocity[i], input.current_acceleration[i]);
+        let (p0, v0, a0) = (
+            input.current_position[i],
+            input.current_velocity[i],
+            input.current_acceleration[i],
+        );
         trajectory.profiles[i] = Profile::start(p0, v0, a0);
         trajectory.independent_min_durations_s[i] = 0.0;
         if !input.enabled[i] {
             continue;
         }
-        let lim = Limits { vmax: input.max_velocity[i], vmin: input.vmin(i), amax: input.max_acceleration[i], amin: input.amin(i), jerk: input.max_jerk[i] };
-        let brake = if velocity_interface { velocity_brake(a0, &lim) } else { position_brake(v0, a0, &lim) };
+        let lim = Limits {
+            vmax: input.max_velocity[i],
+            vmin: input.vmin(i),
+            amax: input.max_acceleration[i],
+            amin: input.amin(i),
+            jerk: input.max_jerk[i],
+        };
+        let brake = if velocity_interface {
+            velocity_brake(a0, &lim)
+        } else {
+            position_brake(v0, a0, &lim)
+        };
         let after = brake.run(v0, a0);
         let problem = DofProblem {
             v0: after.v,
@@ -71,7 +85,13 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
             Synchronization::TimeIfNecessary => !at_rest_target,
             Synchronization::Time | Synchronization::Phase => true,
         };
-        dofs[i] = Some(Dof { brake, brake_s, problem, feasible, synchronized });
+        dofs[i] = Some(Dof {
+            brake,
+            brake_s,
+            problem,
+            feasible,
+            synchronized,
+        });
     }
 
     let round = |t: Real| -> Real {
@@ -91,7 +111,14 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
     let any_sync = dofs[..n].iter().flatten().any(|d| d.synchronized);
     if any_sync {
         let fits = |t: Real, d: &Dof| d.feasible.contains(t - d.brake_s);
-        let mut t = round(dofs[..n].iter().flatten().filter(|d| d.synchronized).map(|d| d.brake_s + d.feasible.t_min).fold(minimum, Real::max));
+        let mut t = round(
+            dofs[..n]
+                .iter()
+                .flatten()
+                .filter(|d| d.synchronized)
+                .map(|d| d.brake_s + d.feasible.t_min)
+                .fold(minimum, Real::max),
+        );
         let mut found = false;
         // Each pass either accepts `t` or moves it to the next candidate that lifts a block;
         // a DoF has at most MAX_BLOCKS gaps, so this ends.
@@ -109,30 +136,61 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
             t = next;
         }
         if !found {
-            return Err(PlanError::Synchronization { dof: 0, duration_s: t });
+            return Err(PlanError::Synchronization {
+                dof: 0,
+                duration_s: t,
+            });
         }
         t_sync = t;
     }
     if t_sync > tol::MAX_DURATION_S {
-        return Err(PlanError::Duration { duration_s: t_sync, max_s: tol::MAX_DURATION_S });
+        return Err(PlanError::Duration {
+            duration_s: t_sync,
+            max_s: tol::MAX_DURATION_S,
+        });
     }
 
-    let phase = input.synchronization == Synchronization::Phase && try_phase(input, &dofs[..n], t_sync, trajectory);
+    let phase = input.synchronization == Synchronization::Phase
+        && try_phase(input, &dofs[..n], t_sync, trajectory);
     if !phase {
         for i in 0..n {
             let Some(d) = &dofs[i] else { continue };
-            let t_main = if d.synchronized { t_sync - d.brake_s } else { round(d.brake_s + d.feasible.t_min).max(minimum) - d.brake_s };
-            let t_main = if d.synchronized { t_main } else { d.feasible.next_from(t_main) };
-            let main = shape_at(&d.problem, t_main).ok_or(PlanError::Synchronization { dof: i, duration_s: t_main + d.brake_s })?;
+            let t_main = if d.synchronized {
+                t_sync - d.brake_s
+            } else {
+                round(d.brake_s + d.feasible.t_min).max(minimum) - d.brake_s
+            };
+            let t_main = if d.synchronized {
+                t_main
+            } else {
+                d.feasible.next_from(t_main)
+            };
+            // `(brake + t_min) - brake` may round below `t_min`.
+            let t_main = t_main.max(d.feasible.t_min);
+            let main = shape_at(&d.problem, t_main).ok_or(PlanError::Synchronization {
+                dof: i,
+                duration_s: t_main + d.brake_s,
+            })?;
             let prof = &mut trajectory.profiles[i];
-            if !(d.brake.pieces().all(|(t, j)| prof.push(t, j)) && main.pieces().all(|(t, j)| prof.push(t, j))) {
-                return Err(PlanError::Synchronization { dof: i, duration_s: t_sync });
+            if !(d.brake.pieces().all(|(t, j)| prof.push(t, j))
+                && main.pieces().all(|(t, j)| prof.push(t, j)))
+            {
+                return Err(PlanError::Synchronization {
+                    dof: i,
+                    duration_s: t_sync,
+                });
             }
         }
     }
-    trajectory.duration_s = trajectory.profiles[..n].iter().map(Profile::duration).fold(t_sync, Real::max);
+    trajectory.duration_s = trajectory.profiles[..n]
+        .iter()
+        .map(Profile::duration)
+        .fold(t_sync, Real::max);
     if trajectory.duration_s > tol::MAX_DURATION_S {
-        return Err(PlanError::Duration { duration_s: trajectory.duration_s, max_s: tol::MAX_DURATION_S });
+        return Err(PlanError::Duration {
+            duration_s: trajectory.duration_s,
+            max_s: tol::MAX_DURATION_S,
+        });
     }
     Ok(())
 }
@@ -141,21 +199,47 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
 /// the limiting DoF's, give every DoF the limiting DoF's pieces with proportionally scaled
 /// jerk, so the motion is a straight line in joint space. Returns `false` (and leaves the
 /// trajectory untouched) when the problem is not collinear or a scaled profile breaks a limit.
-fn try_phase(input: &Input, dofs: &[Option<Dof>], t_sync: Real, trajectory: &mut Trajectory) -> bool {
-    let feature = |d: &Dof| [d.problem.pd, d.problem.v0, d.problem.a0, d.problem.vf, d.problem.af];
+fn try_phase(
+    input: &Input,
+    dofs: &[Option<Dof>],
+    t_sync: Real,
+    trajectory: &mut Trajectory,
+) -> bool {
+    let feature = |d: &Dof| {
+        [
+            d.problem.pd,
+            d.problem.v0,
+            d.problem.a0,
+            d.problem.vf,
+            d.problem.af,
+        ]
+    };
     // The limiting DoF: the synchronized one with the longest own minimum.
-    let Some((k, lead)) = dofs.iter().enumerate().filter_map(|(i, d)| d.as_ref().map(|d| (i, d))).max_by(|a, b| a.1.feasible.t_min.total_cmp(&b.1.feasible.t_min)) else {
+    let Some((k, lead)) = dofs
+        .iter()
+        .enumerate()
+        .filter_map(|(i, d)| d.as_ref().map(|d| (i, d)))
+        .max_by(|a, b| a.1.feasible.t_min.total_cmp(&b.1.feasible.t_min))
+    else {
         return false;
     };
-    if dofs.iter().flatten().any(|d| d.brake_s > 0.0 || !d.synchronized) {
+    if dofs
+        .iter()
+        .flatten()
+        .any(|d| d.brake_s > 0.0 || !d.synchronized)
+    {
         return false;
     }
     let fk = feature(lead);
-    let Some(m) = (0..5).max_by(|&a, &b| fk[a].abs().total_cmp(&fk[b].abs())) else { return false };
+    let Some(m) = (0..5).max_by(|&a, &b| fk[a].abs().total_cmp(&fk[b].abs())) else {
+        return false;
+    };
     if fk[m] == 0.0 {
         return false;
     }
-    let Some(lead_shape) = shape_at(&lead.problem, t_sync) else { return false };
+    let Some(lead_shape) = shape_at(&lead.problem, t_sync) else {
+        return false;
+    };
     let mut scaled: [Shape; MAX_DOFS] = [Shape::new(); MAX_DOFS];
     for (i, d) in dofs.iter().enumerate() {
         let Some(d) = d else { continue };
@@ -165,13 +249,22 @@ fn try_phase(input: &Input, dofs: &[Option<Dof>], t_sync: Real, trajectory: &mut
         if (0..5).any(|c| (fi[c] - r * fk[c]).abs() > 1e-12 * scale * (1.0 + r.abs())) {
             return false;
         }
-        let s = if i == k { lead_shape } else { lead_shape.scaled(r) };
+        let s = if i == k {
+            lead_shape
+        } else {
+            lead_shape.scaled(r)
+        };
         let run = s.run(d.problem.v0, d.problem.a0);
         let l = &d.problem.lim;
         let vs = 1e-12 * (1.0 + l.vmax.abs().max(l.vmin.abs()));
         let as_ = 1e-12 * (1.0 + l.amax.max(-l.amin));
         let jerk_ok = s.pieces().all(|(_, j)| j.abs() <= l.jerk * (1.0 + 1e-12));
-        if !(jerk_ok && run.v_hi <= l.vmax + vs && run.v_lo >= l.vmin - vs && run.a_hi <= l.amax + as_ && run.a_lo >= l.amin - as_) {
+        if !(jerk_ok
+            && run.v_hi <= l.vmax + vs
+            && run.v_lo >= l.vmin - vs
+            && run.a_hi <= l.amax + as_
+            && run.a_lo >= l.amin - as_)
+        {
             return false;
         }
         if (run.p - d.problem.pd).abs() > 1e-10 * (1.0 + d.problem.pd.abs()) {

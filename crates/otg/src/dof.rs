@@ -63,11 +63,21 @@ impl DofProblem {
             let lo_shape = most_velocity_gain(t, -self.a0, -self.af, &mirror)?.scaled(-1.0);
             let hi = hi_shape.run(self.v0, self.a0).v - self.v0;
             let lo = lo_shape.run(self.v0, self.a0).v - self.v0;
-            return Some(Reach { lo, lo_shape, hi, hi_shape });
+            return Some(Reach {
+                lo,
+                lo_shape,
+                hi,
+                hi_shape,
+            });
         }
         let (hi, hi_shape) = farthest(t, self.v0, self.a0, self.vf, self.af, &self.lim)?;
         let (lo_neg, lo_shape) = farthest(t, -self.v0, -self.a0, -self.vf, -self.af, &mirror)?;
-        Some(Reach { lo: -lo_neg, lo_shape: lo_shape.scaled(-1.0), hi, hi_shape })
+        Some(Reach {
+            lo: -lo_neg,
+            lo_shape: lo_shape.scaled(-1.0),
+            hi,
+            hi_shape,
+        })
     }
 
     /// Signed margin by which the goal lies inside the reachable interval at `t`
@@ -102,7 +112,8 @@ impl DofProblem {
         }
         let cruise_time = |lim: &Limits, v0: Real, a0: Real, vf: Real, af: Real| {
             let mut s = Shape::new();
-            let ok = append_velocity_change(&mut s, v0, a0, lim.vmax, 0.0, lim) && append_velocity_change(&mut s, lim.vmax, 0.0, vf, af, lim);
+            let ok = append_velocity_change(&mut s, v0, a0, lim.vmax, 0.0, lim)
+                && append_velocity_change(&mut s, lim.vmax, 0.0, vf, af, lim);
             if ok {
                 s.duration()
             } else {
@@ -114,4 +125,3 @@ impl DofProblem {
         (up.max(down), l.vmin, l.vmax)
     }
 }
-

@@ -19,9 +19,9 @@
 #![forbid(unsafe_code)]
 
 mod block;
-mod dof;
 mod brake;
 mod calculator;
+mod dof;
 mod generator;
 mod input;
 mod profile;

@@ -5,8 +5,8 @@
 
 use lissom_math::Real;
 
-/// Segment capacity of one profile: brake (2) plus a blended main profile (13), plus one.
-pub const MAX_SEGMENTS: usize = 16;
+/// Segment capacity of one profile: brake (up to 5) plus a blended main profile (up to 13).
+pub const MAX_SEGMENTS: usize = 20;
 
 /// A piecewise-cubic 1-DoF trajectory. After its last segment it continues with constant
 /// acceleration (so a velocity target keeps its velocity, and p, v, a stay continuous).
@@ -112,7 +112,12 @@ impl Profile {
     /// Before 0 the start state is held; after the end the acceleration is kept constant.
     pub fn at(&self, t: Real) -> (Real, Real, Real, Real) {
         if !(t > 0.0) {
-            return (self.p[0], self.v[0], self.a[0], if self.n > 0 { self.jerk[0] } else { 0.0 });
+            return (
+                self.p[0],
+                self.v[0],
+                self.a[0],
+                if self.n > 0 { self.jerk[0] } else { 0.0 },
+            );
         }
         // Linear search: profiles have few segments and this is branch-predictable.
         let mut k = 0;
@@ -132,7 +137,14 @@ impl Profile {
     /// Largest excess of velocity, acceleration and jerk over their limits along the whole
     /// profile (knots and interior velocity extrema), as (velocity, acceleration, jerk);
     /// each is <= 0 when the limit holds.
-    pub fn limit_excess(&self, vmin: Real, vmax: Real, amin: Real, amax: Real, jmax: Real) -> (Real, Real, Real) {
+    pub fn limit_excess(
+        &self,
+        vmin: Real,
+        vmax: Real,
+        amin: Real,
+        amax: Real,
+        jmax: Real,
+    ) -> (Real, Real, Real) {
         let mut ev = Real::NEG_INFINITY;
         let mut ea = Real::NEG_INFINITY;
         let mut ej = Real::NEG_INFINITY;

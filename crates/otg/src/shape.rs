@@ -23,7 +23,11 @@ impl Default for Shape {
 impl Shape {
     /// No pieces.
     pub const fn new() -> Self {
-        Self { n: 0, t: [0.0; MAX_SEGMENTS], j: [0.0; MAX_SEGMENTS] }
+        Self {
+            n: 0,
+            t: [0.0; MAX_SEGMENTS],
+            j: [0.0; MAX_SEGMENTS],
+        }
     }
 
     /// Append a piece; zero-length pieces are skipped. `false` if `t` is negative, not finite,
@@ -52,7 +56,10 @@ impl Shape {
 
     /// The pieces as (duration, jerk).
     pub fn pieces(&self) -> impl Iterator<Item = (Real, Real)> + '_ {
-        self.t[..self.n].iter().copied().zip(self.j[..self.n].iter().copied())
+        self.t[..self.n]
+            .iter()
+            .copied()
+            .zip(self.j[..self.n].iter().copied())
     }
 
     /// Number of pieces.
@@ -83,7 +90,15 @@ impl Shape {
     /// largest velocity and acceleration met on the way (including inside pieces).
     pub fn run(&self, v0: Real, a0: Real) -> Run {
         let (mut p, mut v, mut a) = (0.0, v0, a0);
-        let mut r = Run { p: 0.0, v: v0, a: a0, v_lo: v0, v_hi: v0, a_lo: a0, a_hi: a0 };
+        let mut r = Run {
+            p: 0.0,
+            v: v0,
+            a: a0,
+            v_lo: v0,
+            v_hi: v0,
+            a_lo: a0,
+            a_hi: a0,
+        };
         for (t, j) in self.pieces() {
             if j != 0.0 {
                 let tz = -a / j;
@@ -114,7 +129,10 @@ impl Shape {
     pub fn blend(&self, w: Real, other: &Shape) -> Option<Shape> {
         let mut out = Shape::new();
         let (mut i, mut k) = (0, 0);
-        let (mut left_a, mut left_b) = (self.t.first().copied().unwrap_or(0.0), other.t.first().copied().unwrap_or(0.0));
+        let (mut left_a, mut left_b) = (
+            self.t.first().copied().unwrap_or(0.0),
+            other.t.first().copied().unwrap_or(0.0),
+        );
         while i < self.n && k < other.n {
             let step = left_a.min(left_b);
             if !out.push(step, w * self.j[i] + (1.0 - w) * other.j[k]) {

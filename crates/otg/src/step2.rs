@@ -20,7 +20,11 @@ pub fn shape_at(problem: &DofProblem, t: Real) -> Option<Shape> {
     let span = r.hi - r.lo;
     if !(span > tol * 1e-3) {
         // Both extremes coincide: either one is the profile.
-        return Some(if (goal - r.hi).abs() <= (goal - r.lo).abs() { r.hi_shape } else { r.lo_shape });
+        return Some(if (goal - r.hi).abs() <= (goal - r.lo).abs() {
+            r.hi_shape
+        } else {
+            r.lo_shape
+        });
     }
     let w = ((goal - r.lo) / span).clamp(0.0, 1.0);
     if w == 1.0 {

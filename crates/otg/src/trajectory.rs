@@ -66,8 +66,20 @@ impl Trajectory {
 
     /// State at time `t_s` written into the first `dofs` entries of each slice. Before 0 the
     /// start is held; after the end each DoF keeps its final acceleration.
-    pub fn at(&self, t_s: Real, position: &mut [Real], velocity: &mut [Real], acceleration: &mut [Real], jerk: &mut [Real]) {
-        let n = self.dofs.min(position.len()).min(velocity.len()).min(acceleration.len()).min(jerk.len());
+    pub fn at(
+        &self,
+        t_s: Real,
+        position: &mut [Real],
+        velocity: &mut [Real],
+        acceleration: &mut [Real],
+        jerk: &mut [Real],
+    ) {
+        let n = self
+            .dofs
+            .min(position.len())
+            .min(velocity.len())
+            .min(acceleration.len())
+            .min(jerk.len());
         for i in 0..n {
             let (p, v, a, j) = self.profiles[i].at(t_s);
             position[i] = p;
@@ -80,6 +92,11 @@ impl Trajectory {
     /// Position extrema of DoF `dof` over `[0, duration]`.
     pub fn position_extrema(&self, dof: usize) -> PositionExtrema {
         let (min, t_min_s, max, t_max_s) = self.profiles[dof].position_extrema();
-        PositionExtrema { min, t_min_s, max, t_max_s }
+        PositionExtrema {
+            min,
+            t_min_s,
+            max,
+            t_max_s,
+        }
     }
 }

@@ -28,24 +28,42 @@ impl Limits {
     /// The limits seen by the mirrored problem (every p, v, a negated).
     #[inline]
     pub fn mirrored(&self) -> Self {
-        Self { vmax: -self.vmin, vmin: -self.vmax, amax: -self.amin, amin: -self.amax, jerk: self.jerk }
+        Self {
+            vmax: -self.vmin,
+            vmin: -self.vmax,
+            amax: -self.amin,
+            amin: -self.amax,
+            jerk: self.jerk,
+        }
     }
 }
 
 /// Append to `shape` the minimum-time pieces from `(v0, a0)` to `(v1, a1)`.
 /// Accelerations must lie within `[amin, amax]`. Returns `false` if no such profile exists.
-pub fn append_velocity_change(shape: &mut Shape, v0: Real, a0: Real, v1: Real, a1: Real, lim: &Limits) -> bool {
+pub fn append_velocity_change(
+    shape: &mut Shape,
+    v0: Real,
+    a0: Real,
+    v1: Real,
+    a1: Real,
+    lim: &Limits,
+) -> bool {
     let j = lim.jerk;
     let dv = v1 - v0;
     // Velocity gained by the direct ramp a0 -> a1.
-    let direct = if a1 >= a0 { (a1 * a1 - a0 * a0) / (2.0 * j) } else { (a0 * a0 - a1 * a1) / (2.0 * j) };
+    let direct = if a1 >= a0 {
+        (a1 * a1 - a0 * a0) / (2.0 * j)
+    } else {
+        (a0 * a0 - a1 * a1) / (2.0 * j)
+    };
     let half_sum_sq = (a0 * a0 + a1 * a1) / 2.0;
     if dv >= direct {
         let peak = sqrt_pos(j * dv + half_sum_sq);
         if peak <= lim.amax {
             shape.push(((peak - a0) / j).max(0.0), j) && shape.push(((peak - a1) / j).max(0.0), -j)
         } else {
-            let plateau = (dv - (2.0 * lim.amax * lim.amax - a0 * a0 - a1 * a1) / (2.0 * j)) / lim.amax;
+            let plateau =
+                (dv - (2.0 * lim.amax * lim.amax - a0 * a0 - a1 * a1) / (2.0 * j)) / lim.amax;
             shape.push(((lim.amax - a0) / j).max(0.0), j)
                 && shape.push(plateau.max(0.0), 0.0)
                 && shape.push(((lim.amax - a1) / j).max(0.0), -j)
@@ -53,9 +71,11 @@ pub fn append_velocity_change(shape: &mut Shape, v0: Real, a0: Real, v1: Real, a
     } else {
         let valley = -sqrt_pos(half_sum_sq - j * dv);
         if valley >= lim.amin {
-            shape.push(((a0 - valley) / j).max(0.0), -j) && shape.push(((a1 - valley) / j).max(0.0), j)
+            shape.push(((a0 - valley) / j).max(0.0), -j)
+                && shape.push(((a1 - valley) / j).max(0.0), j)
         } else {
-            let plateau = (dv - (a0 * a0 + a1 * a1 - 2.0 * lim.amin * lim.amin) / (2.0 * j)) / lim.amin;
+            let plateau =
+                (dv - (a0 * a0 + a1 * a1 - 2.0 * lim.amin * lim.amin) / (2.0 * j)) / lim.amin;
             shape.push(((a0 - lim.amin) / j).max(0.0), -j)
                 && shape.push(plateau.max(0.0), 0.0)
                 && shape.push(((a1 - lim.amin) / j).max(0.0), j)
@@ -85,6 +105,8 @@ pub fn most_velocity_gain(t: Real, a0: Real, a1: Real, lim: &Limits) -> Option<S
     let peak = ((j * t + a0 + a1) / 2.0).min(lim.amax);
     let plateau = t - (2.0 * peak - a0 - a1) / j;
     let mut s = Shape::new();
-    let ok = s.push(((peak - a0) / j).max(0.0), j) && s.push(plateau.max(0.0), 0.0) && s.push(((peak - a1) / j).max(0.0), -j);
+    let ok = s.push(((peak - a0) / j).max(0.0), j)
+        && s.push(plateau.max(0.0), 0.0)
+        && s.push(((peak - a1) / j).max(0.0), -j);
     ok.then_some(s)
 }
