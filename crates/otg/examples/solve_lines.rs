@@ -10,10 +10,7 @@ fn main() {
     let stdin = std::io::stdin();
     for line in stdin.lock().lines() {
         let Ok(line) = line else { break };
-        let x: Vec<f64> = line
-            .split_whitespace()
-            .filter_map(|s| s.parse().ok())
-            .collect();
+        let x: Vec<f64> = line.split_whitespace().filter_map(|s| s.parse().ok()).collect();
         if x.len() < 2 {
             continue;
         }
@@ -38,7 +35,14 @@ fn main() {
             inp.max_jerk[i] = f(8, i);
         }
         let mut traj = Trajectory::new();
-        match plan(&inp, &mut traj) {
+        let t0 = std::time::Instant::now();
+        let res = plan(&inp, &mut traj);
+        let us = t0.elapsed().as_secs_f64() * 1e6;
+        if std::env::var("TIME").is_ok() {
+            println!("{us}");
+            continue;
+        }
+        match res {
             Ok(()) => {
                 let mut err: f64 = 0.0;
                 let mut lim: f64 = 0.0;

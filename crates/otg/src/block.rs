@@ -7,13 +7,13 @@
 //! each change of feasibility is refined by bisection to the last representable duration.
 
 use crate::dof::DofProblem;
-use lissom_math::{sq, Real};
+use lissom_math::Real;
 
 /// Most blocked gaps recorded per DoF (the theory allows two; extra room for round-off).
 pub const MAX_BLOCKS: usize = 4;
 
 /// Grid points in the scan below the linear regime.
-const SCAN_POINTS: usize = 32;
+const SCAN_POINTS: usize = 16;
 
 /// The feasible durations of one DoF: `[t_min, inf)` minus open gaps.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -30,10 +30,7 @@ pub struct Feasible {
 impl Feasible {
     /// Whether `t` lies in the feasible set.
     pub fn contains(&self, t: Real) -> bool {
-        t >= self.t_min
-            && !self.blocks[..self.n_blocks]
-                .iter()
-                .any(|&(l, r)| t > l && t < r)
+        t >= self.t_min && !self.blocks[..self.n_blocks].iter().any(|&(l, r)| t > l && t < r)
     }
 
     /// The smallest feasible duration >= `t`.
@@ -46,6 +43,242 @@ impl Feasible {
         }
         t
     }
+}
+
+/// A sampled duration with the two gaps `(hi - goal, goal - lo)` there.
+#[derive(Clone, Copy)]
+struct Sample {
+    t: Real,
+    gap: [Real; 2],
+    /// An exact crossing of one gap through zero (an edge of the feasible set).
+    edge: bool,
+}
+
+impl Sample {
+    fn at(problem: &DofProblem, t: Real) -> Self {
+        let (h, l) = problem.gaps(t);
+        Self { t, gap: [h, l], edge: false }
+    }
+
+    fn feasible(&self, tol: Real) -> bool {
+        self.gap[0] >= -tol && self.gap[1] >= -tol
+    }
+}
+
+/// Crossing of gap `which` through zero between samples `a` and `b` (of opposite signs), by
+/// the Illinois variant of regula falsi; returns the converged sample on the side where the
+/// gap is >= 0 (or within `tol` of it).
+fn crossing(problem: &DofProblem, which: usize, mut a: Sample, mut b: Sample, tol: Real) -> Sample {
+    let (mut fa, mut fb) = (a.gap[which], b.gap[which]);
+    let mut side = 0i8;
+    let mut last = Real::NAN;
+    for _ in 0..64 {
+        let secant = if fa.is_finite() && fb.is_finite() && fa != fb {
+            b.t - fb * (b.t - a.t) / (fb - fa)
+        } else {
+            Real::NAN
+        };
+        let (lo, hi) = (a.t.min(b.t), a.t.max(b.t));
+        let t = if secant > lo && secant < hi { secant } else { 0.5 * (a.t + b.t) };
+        if !(t > lo && t < hi) {
+            break;
+        }
+        let m = Sample::at(problem, t);
+        let fm = m.gap[which];
+        if fm.abs() <= tol * 1e-3 || (t - last).abs() <= 4.0 * Real::EPSILON * t.abs() {
+            if fm >= -tol {
+                return Sample { edge: true, ..m };
+            }
+        }
+        last = t;
+        if (fm >= 0.0) == (fb >= 0.0) {
+            b = m;
+            fb = fm;
+            if side == -1 {
+                fa /= 2.0;
+            }
+            side = -1;
+        } else {
+            a = m;
+            fa = fm;
+            if side == 1 {
+                fb /= 2.0;
+            }
+            side = 1;
+        }
+    }
+    let best = if a.gap[which] >= 0.0 { a } else { b };
+    Sample { edge: true, ..best }
+}
+
+/// Successive parabolic interpolation from three samples bracketing an extremum of gap
+/// `which` (`sign` = 1 for a maximum, -1 for a minimum). Stops as soon as a sample lands on
+/// the other side of zero, or after a few steps; returns the most extreme sample.
+fn extremum(problem: &DofProblem, which: usize, mut s: [Sample; 3], sign: Real) -> Sample {
+    let start_positive = s[1].gap[which] >= 0.0;
+    for _ in 0..6 {
+        let (x0, x1, x2) = (s[0].t, s[1].t, s[2].t);
+        let (f0, f1, f2) = (sign * s[0].gap[which], sign * s[1].gap[which], sign * s[2].gap[which]);
+        let num = (x1 - x0) * (x1 - x0) * (f1 - f2) - (x1 - x2) * (x1 - x2) * (f1 - f0);
+        let den = (x1 - x0) * (f1 - f2) - (x1 - x2) * (f1 - f0);
+        let mut t = if den != 0.0 { x1 - 0.5 * num / den } else { Real::NAN };
+        if !(t > x0 && t < x2) || (t - x1).abs() < 1e-9 * (x2 - x0) {
+            // Fall back to a golden step into the larger half.
+            t = if x1 - x0 > x2 - x1 { x1 - 0.382 * (x1 - x0) } else { x1 + 0.382 * (x2 - x1) };
+        }
+        let m = Sample::at(problem, t);
+        if (m.gap[which] >= 0.0) != start_positive {
+            return m;
+        }
+        let fm = sign * m.gap[which];
+        // Keep the best point in the middle of the bracket.
+        if fm > f1 {
+            if t < x1 {
+                s = [s[0], m, s[1]];
+            } else {
+                s = [s[1], m, s[2]];
+            }
+        } else if t < x1 {
+            s[0] = m;
+        } else {
+            s[2] = m;
+        }
+        if (s[2].t - s[0].t) <= 1e-10 * s[2].t.abs() {
+            break;
+        }
+    }
+    s[1]
+}
+
+/// Analyze one DoF. `None` when no duration is feasible (for example a zero velocity limit
+/// with a displacement to travel).
+pub fn analyze(problem: &DofProblem) -> Option<Feasible> {
+    let t0 = problem.earliest();
+    if !t0.is_finite() {
+        return None;
+    }
+    let tol = problem.goal_tolerance();
+    let (t_lin, slope_lo, slope_hi) = problem.linear_from();
+    let t_lin = if t_lin.is_finite() { t_lin.max(t0) } else { t0 };
+
+    // Samples on a grid denser near t0, where the reachable interval changes fastest; then
+    // every crossing of either gap through zero between grid points, including the pairs of
+    // crossings around an extremum that the grid steps over (an island of feasibility or a
+    // short blocked gap).
+    let n_base = if t_lin > t0 { SCAN_POINTS + 1 } else { 1 };
+    let mut pts = [Sample { t: 0.0, gap: [0.0; 2], edge: false }; 6 * SCAN_POINTS + 2];
+    for (k, p) in pts[..n_base].iter_mut().enumerate() {
+        let s = k as Real / SCAN_POINTS as Real;
+        *p = Sample::at(problem, t0 + (t_lin - t0) * s * s);
+    }
+    let mut n = n_base;
+    for k in 0..n_base.saturating_sub(1) {
+        for which in 0..2 {
+            let (a, b) = (pts[k], pts[k + 1]);
+            let (fa, fb) = (a.gap[which], b.gap[which]);
+            if fa.is_finite() && fb.is_finite() && (fa >= 0.0) != (fb >= 0.0) && n < pts.len() {
+                pts[n] = crossing(problem, which, a, b, tol);
+                n += 1;
+            }
+            if k == 0 {
+                continue;
+            }
+            let prev = pts[k - 1];
+            let fp = prev.gap[which];
+            if !(fp.is_finite() && fa.is_finite() && fb.is_finite()) {
+                continue;
+            }
+            let sign = if fa >= fp && fa >= fb && fa < 0.0 {
+                1.0
+            } else if fa <= fp && fa <= fb && fa > 0.0 {
+                -1.0
+            } else {
+                continue;
+            };
+            let ext = extremum(problem, which, [prev, a, b], sign);
+            if (ext.gap[which] >= 0.0) != (fa >= 0.0) && n + 1 < pts.len() {
+                pts[n] = crossing(problem, which, prev, ext, tol);
+                pts[n + 1] = crossing(problem, which, ext, b, tol);
+                n += 2;
+            }
+        }
+    }
+    // Insertion sort: short and nearly sorted.
+    for i in 1..n {
+        let mut k = i;
+        while k > 0 && pts[k - 1].t > pts[k].t {
+            pts.swap(k - 1, k);
+            k -= 1;
+        }
+    }
+
+    let mut out = Feasible { t_min: Real::NAN, blocks: [(0.0, 0.0); MAX_BLOCKS], n_blocks: 0 };
+    let mut open_block = false;
+    let enter = |t: Real, out: &mut Feasible, open_block: &mut bool| {
+        if out.t_min.is_nan() {
+            out.t_min = t;
+        } else if *open_block && out.n_blocks < MAX_BLOCKS {
+            out.blocks[out.n_blocks].1 = t;
+            out.n_blocks += 1;
+        }
+        *open_block = false;
+    };
+    let mut prev = pts[0];
+    let mut prev_ok = prev.feasible(tol);
+    if prev_ok {
+        enter(prev.t, &mut out, &mut open_block);
+    }
+    for &p in &pts[1..n] {
+        let ok = p.feasible(tol);
+        if ok && !prev_ok {
+            let edge = if p.edge { p.t } else { refine(problem, prev.t, p.t, false) };
+            enter(edge, &mut out, &mut open_block);
+        } else if !ok && prev_ok {
+            let edge = if prev.edge { prev.t } else { refine(problem, prev.t, p.t, true) };
+            if !out.t_min.is_nan() && out.n_blocks < MAX_BLOCKS {
+                out.blocks[out.n_blocks].0 = edge;
+            }
+            open_block = true;
+        }
+        prev = p;
+        prev_ok = ok;
+    }
+    if !prev_ok {
+        // Past t_lin both ends of the reachable interval move linearly.
+        let last = Sample::at(problem, t_lin);
+        let (h, l) = (last.gap[0], last.gap[1]);
+        if !(h.is_finite() && l.is_finite()) {
+            return None;
+        }
+        let mut wait: Real = 0.0;
+        if h < 0.0 {
+            if !(slope_hi > 0.0) {
+                return None;
+            }
+            wait = wait.max(-h / slope_hi);
+        }
+        if l < 0.0 {
+            if !(slope_lo < 0.0) {
+                return None;
+            }
+            wait = wait.max(l / slope_lo);
+        }
+        let mut t = t_lin + wait;
+        // Step over round-off in the linear extrapolation.
+        let mut step = 1e-15 * (1.0 + t);
+        while !problem.feasible(t) {
+            t += step;
+            step *= 4.0;
+            if step > 1e-6 * (1.0 + t) {
+                return None;
+            }
+        }
+        enter(refine(problem, prev.t.max(t_lin), t, false), &mut out, &mut open_block);
+    }
+    if out.t_min.is_nan() {
+        return None;
+    }
+    Some(out)
 }
 
 /// Bisect a change of feasibility between `a` (feasibility `a_ok`) and `b`; returns the
@@ -67,215 +300,4 @@ fn refine(problem: &DofProblem, mut a: Real, mut b: Real, a_ok: bool) -> Real {
     } else {
         b
     }
-}
-
-/// Root of `f` between `a` and `b` (`f(a)`, `f(b)` of opposite signs), by the Illinois
-/// variant of regula falsi with a bisection guard; returns the bracket end where `f >= 0`.
-fn root(f: &dyn Fn(Real) -> Real, mut a: Real, mut b: Real, mut fa: Real, mut fb: Real) -> Real {
-    let mut side = 0i8;
-    for _ in 0..100 {
-        let secant = if fa.is_finite() && fb.is_finite() && fa != fb {
-            b - fb * (b - a) / (fb - fa)
-        } else {
-            Real::NAN
-        };
-        let m = if secant > a.min(b) && secant < a.max(b) {
-            secant
-        } else {
-            0.5 * (a + b)
-        };
-        if !(m != a && m != b) {
-            break;
-        }
-        let fm = f(m);
-        if (fm >= 0.0) == (fb >= 0.0) {
-            b = m;
-            fb = fm;
-            if side == -1 {
-                fa /= 2.0;
-            }
-            side = -1;
-        } else {
-            a = m;
-            fa = fm;
-            if side == 1 {
-                fb /= 2.0;
-            }
-            side = 1;
-        }
-        if (b - a).abs() <= 4.0 * Real::EPSILON * a.abs().max(b.abs()) {
-            break;
-        }
-    }
-    if fa >= 0.0 {
-        a
-    } else {
-        b
-    }
-}
-
-/// Golden-section search on `[a, b]` for the extremum of `f` (`sign` = 1 for a maximum,
-/// -1 for a minimum); returns the best point found.
-fn extremum(f: &dyn Fn(Real) -> Real, mut a: Real, mut b: Real, sign: Real) -> Real {
-    const INV_PHI: Real = 0.618_033_988_749_894_8;
-    let mut c = b - INV_PHI * (b - a);
-    let mut d = a + INV_PHI * (b - a);
-    let (mut fc, mut fd) = (sign * f(c), sign * f(d));
-    for _ in 0..40 {
-        if fc > fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - INV_PHI * (b - a);
-            fc = sign * f(c);
-        } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + INV_PHI * (b - a);
-            fd = sign * f(d);
-        }
-    }
-    if fc > fd {
-        c
-    } else {
-        d
-    }
-}
-
-/// Analyze one DoF. `None` when no duration is feasible (for example a zero velocity limit
-/// with a displacement to travel).
-pub fn analyze(problem: &DofProblem) -> Option<Feasible> {
-    let mut out = Feasible {
-        t_min: Real::NAN,
-        blocks: [(0.0, 0.0); MAX_BLOCKS],
-        n_blocks: 0,
-    };
-    let record = |t: Real, to_feasible: bool, out: &mut Feasible| {
-        if to_feasible {
-            if out.t_min.is_nan() {
-                out.t_min = t;
-            } else if out.n_blocks < MAX_BLOCKS {
-                let k = out.n_blocks;
-                out.blocks[k].1 = t;
-                out.n_blocks += 1;
-            }
-        } else if !out.t_min.is_nan() && out.n_blocks < MAX_BLOCKS {
-            out.blocks[out.n_blocks].0 = t;
-        }
-    };
-    let t0 = problem.earliest();
-    if !t0.is_finite() {
-        return None;
-    }
-    let (t_lin, slope_lo, slope_hi) = problem.linear_from();
-    let t_lin = if t_lin.is_finite() { t_lin.max(t0) } else { t0 };
-    let goal = problem.goal();
-
-    // Grid, denser near t0 where the reachable interval changes fastest, plus points where
-    // an end of the interval has an extremum between grid points (islands of feasibility or
-    // short gaps that the grid alone would step over).
-    let mut grid = [0.0; 6 * SCAN_POINTS + 1];
-    let mut n_grid = 0;
-    let mut ends = [(Real::NEG_INFINITY, Real::NEG_INFINITY); SCAN_POINTS + 1];
-    if t_lin > t0 {
-        for (k, e) in ends.iter_mut().enumerate() {
-            let s = k as Real / SCAN_POINTS as Real;
-            let t = t0 + (t_lin - t0) * s * s;
-            grid[n_grid] = t;
-            n_grid += 1;
-            if let Some(r) = problem.reach(t) {
-                *e = (r.hi - goal, goal - r.lo);
-            }
-        }
-        let hi_gap = |t: Real| problem.reach(t).map_or(Real::NEG_INFINITY, |r| r.hi - goal);
-        let lo_gap = |t: Real| problem.reach(t).map_or(Real::NEG_INFINITY, |r| goal - r.lo);
-        for k in 0..SCAN_POINTS {
-            for (which, f) in [(0usize, &hi_gap as &dyn Fn(Real) -> Real), (1, &lo_gap)] {
-                let pick = |e: &(Real, Real)| if which == 0 { e.0 } else { e.1 };
-                let (a, b) = (pick(&ends[k]), pick(&ends[k + 1]));
-                let ta = t0 + (t_lin - t0) * sq(k as Real / SCAN_POINTS as Real);
-                let tb = t0 + (t_lin - t0) * sq((k + 1) as Real / SCAN_POINTS as Real);
-                // An end of the reachable interval crosses the goal: a candidate edge.
-                if a.is_finite() && b.is_finite() && (a >= 0.0) != (b >= 0.0) && n_grid < grid.len()
-                {
-                    grid[n_grid] = root(f, ta, tb, a, b);
-                    n_grid += 1;
-                }
-                if k == 0 {
-                    continue;
-                }
-                let prev = pick(&ends[k - 1]);
-                if !(prev.is_finite() && a.is_finite() && b.is_finite()) {
-                    continue;
-                }
-                let sign = if a >= prev && a >= b && a < 0.0 {
-                    1.0
-                } else if a <= prev && a <= b && a > 0.0 {
-                    -1.0
-                } else {
-                    continue;
-                };
-                let t_prev = t0 + (t_lin - t0) * sq((k - 1) as Real / SCAN_POINTS as Real);
-                let t_ext = extremum(f, t_prev, tb, sign);
-                let f_ext = f(t_ext);
-                if (f_ext >= 0.0) != (a >= 0.0) && n_grid + 1 < grid.len() {
-                    // The extremum crosses the goal: the two crossings on either side.
-                    grid[n_grid] = root(f, t_prev, t_ext, prev, f_ext);
-                    grid[n_grid + 1] = root(f, t_ext, tb, f_ext, b);
-                    n_grid += 2;
-                }
-            }
-        }
-        grid[..n_grid].sort_unstable_by(Real::total_cmp);
-    } else {
-        grid[0] = t0;
-        n_grid = 1;
-    }
-
-    let mut prev_t = grid[0];
-    let mut prev_ok = problem.feasible(prev_t);
-    if prev_ok {
-        out.t_min = prev_t;
-    }
-    for &t in &grid[1..n_grid] {
-        let ok = problem.feasible(t);
-        if ok != prev_ok {
-            record(refine(problem, prev_t, t, prev_ok), ok, &mut out);
-        }
-        prev_t = t;
-        prev_ok = ok;
-    }
-    if !prev_ok {
-        // Past t_lin both ends of the reachable interval move linearly.
-        let r = problem.reach(t_lin)?;
-        let mut wait: Real = 0.0;
-        if goal > r.hi {
-            if !(slope_hi > 0.0) {
-                return None;
-            }
-            wait = wait.max((goal - r.hi) / slope_hi);
-        }
-        if goal < r.lo {
-            if !(slope_lo < 0.0) {
-                return None;
-            }
-            wait = wait.max((goal - r.lo) / slope_lo);
-        }
-        let mut t = t_lin + wait;
-        // Step over round-off in the linear extrapolation.
-        let mut step = 1e-15 * (1.0 + t);
-        while !problem.feasible(t) {
-            t += step;
-            step *= 4.0;
-            if step > 1e-6 * (1.0 + t) {
-                return None;
-            }
-        }
-        record(refine(problem, prev_t.max(t_lin), t, false), true, &mut out);
-    }
-    if out.t_min.is_nan() {
-        return None;
-    }
-    Some(out)
 }

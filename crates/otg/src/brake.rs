@@ -52,9 +52,7 @@ fn brake_down(v0: Real, a0: Real, lim: &Limits) -> Shape {
     let mut s = Shape::new();
     // |a| <= sqrt(2 j (vmax - vmin)) at the moment v is back at vmax, so that ramping the
     // acceleration to zero afterwards does not carry the velocity below vmin.
-    let floor = lim
-        .amin
-        .max(-(2.0 * j * (lim.vmax - lim.vmin)).max(0.0).sqrt());
+    let floor = lim.amin.max(-(2.0 * j * (lim.vmax - lim.vmin)).max(0.0).sqrt());
     let (mut v, mut a) = (v0, a0);
     if a < floor {
         // Decelerating harder than the floor: ease off while the velocity falls to vmax.
@@ -79,11 +77,7 @@ fn brake_down(v0: Real, a0: Real, lim: &Limits) -> Shape {
         s.push(t_vel.max(0.0), -j);
     } else {
         let v_at = v + a * t_to_floor - j * t_to_floor * t_to_floor / 2.0;
-        let hold = if floor < 0.0 {
-            ((lim.vmax - v_at) / floor).max(0.0)
-        } else {
-            0.0
-        };
+        let hold = if floor < 0.0 { ((lim.vmax - v_at) / floor).max(0.0) } else { 0.0 };
         s.push(t_to_floor, -j);
         s.push(hold, 0.0);
     }

@@ -16,7 +16,7 @@ use crate::brake::{position_brake, velocity_brake};
 use crate::dof::DofProblem;
 use crate::input::{ControlInterface, DurationDiscretization, Input, Synchronization, MAX_DOFS};
 use crate::profile::Profile;
-use crate::shape::Shape;
+use crate::shape::{Shape, BLEND_CAP};
 use crate::step2::shape_at;
 use crate::trajectory::Trajectory;
 use crate::validate::{validate, PlanError};
@@ -44,11 +44,8 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
     let mut dofs: [Option<Dof>; MAX_DOFS] = [None; MAX_DOFS];
     trajectory.dofs = n;
     for i in 0..n {
-        let (p0, v0, a0) = (
-            input.current_position[i],
-            input.current_velocity[i],
-            input.current_acceleration[i],
-        );
+        let (p0, v0, a0) =
+            (input.current_position[i], input.current_velocity[i], input.current_acceleration[i]);
         trajectory.profiles[i] = Profile::start(p0, v0, a0);
         trajectory.independent_min_durations_s[i] = 0.0;
         if !input.enabled[i] {
@@ -61,21 +58,17 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
             amin: input.amin(i),
             jerk: input.max_jerk[i],
         };
-        let brake = if velocity_interface {
-            velocity_brake(a0, &lim)
-        } else {
-            position_brake(v0, a0, &lim)
-        };
+        let brake = if velocity_interface { velocity_brake(a0, &lim) } else { position_brake(v0, a0, &lim) };
         let after = brake.run(v0, a0);
-        let problem = DofProblem {
-            v0: after.v,
-            a0: after.a,
-            vf: input.target_velocity[i],
-            af: input.target_acceleration[i],
-            pd: input.target_position[i] - (p0 + after.p),
+        let problem = DofProblem::new(
+            after.v,
+            after.a,
+            input.target_velocity[i],
+            input.target_acceleration[i],
+            input.target_position[i] - (p0 + after.p),
             lim,
             velocity_interface,
-        };
+        );
         let feasible = analyze(&problem).ok_or(PlanError::ExtremalProfile { dof: i })?;
         let brake_s = brake.duration();
         trajectory.independent_min_durations_s[i] = brake_s + feasible.t_min;
@@ -85,13 +78,7 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
             Synchronization::TimeIfNecessary => !at_rest_target,
             Synchronization::Time | Synchronization::Phase => true,
         };
-        dofs[i] = Some(Dof {
-            brake,
-            brake_s,
-            problem,
-            feasible,
-            synchronized,
-        });
+        dofs[i] = Some(Dof { brake, brake_s, problem, feasible, synchronized });
     }
 
     let round = |t: Real| -> Real {
@@ -136,22 +123,16 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
             t = next;
         }
         if !found {
-            return Err(PlanError::Synchronization {
-                dof: 0,
-                duration_s: t,
-            });
+            return Err(PlanError::Synchronization { dof: 0, duration_s: t });
         }
         t_sync = t;
     }
     if t_sync > tol::MAX_DURATION_S {
-        return Err(PlanError::Duration {
-            duration_s: t_sync,
-            max_s: tol::MAX_DURATION_S,
-        });
+        return Err(PlanError::Duration { duration_s: t_sync, max_s: tol::MAX_DURATION_S });
     }
 
-    let phase = input.synchronization == Synchronization::Phase
-        && try_phase(input, &dofs[..n], t_sync, trajectory);
+    let phase =
+        input.synchronization == Synchronization::Phase && try_phase(input, &dofs[..n], t_sync, trajectory);
     if !phase {
         for i in 0..n {
             let Some(d) = &dofs[i] else { continue };
@@ -160,37 +141,22 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
             } else {
                 round(d.brake_s + d.feasible.t_min).max(minimum) - d.brake_s
             };
-            let t_main = if d.synchronized {
-                t_main
-            } else {
-                d.feasible.next_from(t_main)
-            };
+            let t_main = if d.synchronized { t_main } else { d.feasible.next_from(t_main) };
             // `(brake + t_min) - brake` may round below `t_min`.
             let t_main = t_main.max(d.feasible.t_min);
-            let main = shape_at(&d.problem, t_main).ok_or(PlanError::Synchronization {
-                dof: i,
-                duration_s: t_main + d.brake_s,
-            })?;
+            let main = shape_at(&d.problem, t_main)
+                .ok_or(PlanError::Synchronization { dof: i, duration_s: t_main + d.brake_s })?;
             let prof = &mut trajectory.profiles[i];
             if !(d.brake.pieces().all(|(t, j)| prof.push(t, j))
                 && main.pieces().all(|(t, j)| prof.push(t, j)))
             {
-                return Err(PlanError::Synchronization {
-                    dof: i,
-                    duration_s: t_sync,
-                });
+                return Err(PlanError::Synchronization { dof: i, duration_s: t_sync });
             }
         }
     }
-    trajectory.duration_s = trajectory.profiles[..n]
-        .iter()
-        .map(Profile::duration)
-        .fold(t_sync, Real::max);
+    trajectory.duration_s = trajectory.profiles[..n].iter().map(Profile::duration).fold(t_sync, Real::max);
     if trajectory.duration_s > tol::MAX_DURATION_S {
-        return Err(PlanError::Duration {
-            duration_s: trajectory.duration_s,
-            max_s: tol::MAX_DURATION_S,
-        });
+        return Err(PlanError::Duration { duration_s: trajectory.duration_s, max_s: tol::MAX_DURATION_S });
     }
     Ok(())
 }
@@ -199,21 +165,8 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
 /// the limiting DoF's, give every DoF the limiting DoF's pieces with proportionally scaled
 /// jerk, so the motion is a straight line in joint space. Returns `false` (and leaves the
 /// trajectory untouched) when the problem is not collinear or a scaled profile breaks a limit.
-fn try_phase(
-    input: &Input,
-    dofs: &[Option<Dof>],
-    t_sync: Real,
-    trajectory: &mut Trajectory,
-) -> bool {
-    let feature = |d: &Dof| {
-        [
-            d.problem.pd,
-            d.problem.v0,
-            d.problem.a0,
-            d.problem.vf,
-            d.problem.af,
-        ]
-    };
+fn try_phase(input: &Input, dofs: &[Option<Dof>], t_sync: Real, trajectory: &mut Trajectory) -> bool {
+    let feature = |d: &Dof| [d.problem.pd, d.problem.v0, d.problem.a0, d.problem.vf, d.problem.af];
     // The limiting DoF: the synchronized one with the longest own minimum.
     let Some((k, lead)) = dofs
         .iter()
@@ -223,11 +176,7 @@ fn try_phase(
     else {
         return false;
     };
-    if dofs
-        .iter()
-        .flatten()
-        .any(|d| d.brake_s > 0.0 || !d.synchronized)
-    {
+    if dofs.iter().flatten().any(|d| d.brake_s > 0.0 || !d.synchronized) {
         return false;
     }
     let fk = feature(lead);
@@ -240,7 +189,7 @@ fn try_phase(
     let Some(lead_shape) = shape_at(&lead.problem, t_sync) else {
         return false;
     };
-    let mut scaled: [Shape; MAX_DOFS] = [Shape::new(); MAX_DOFS];
+    let mut scaled: [Shape<BLEND_CAP>; MAX_DOFS] = [Shape::new(); MAX_DOFS];
     for (i, d) in dofs.iter().enumerate() {
         let Some(d) = d else { continue };
         let fi = feature(d);
@@ -249,11 +198,7 @@ fn try_phase(
         if (0..5).any(|c| (fi[c] - r * fk[c]).abs() > 1e-12 * scale * (1.0 + r.abs())) {
             return false;
         }
-        let s = if i == k {
-            lead_shape
-        } else {
-            lead_shape.scaled(r)
-        };
+        let s = if i == k { lead_shape } else { lead_shape.scaled(r) };
         let run = s.run(d.problem.v0, d.problem.a0);
         let l = &d.problem.lim;
         let vs = 1e-12 * (1.0 + l.vmax.abs().max(l.vmin.abs()));

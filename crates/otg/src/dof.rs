@@ -1,8 +1,8 @@
 //! One DoF's problem after the brake: what it must achieve and how far it can reach.
 
 use crate::shape::Shape;
-use crate::step1::farthest;
-use crate::velocity::{append_velocity_change, most_velocity_gain, velocity_change_time, Limits};
+use crate::step1::Reacher;
+use crate::velocity::{most_velocity_gain, velocity_change_time, Limits};
 use lissom_math::Real;
 
 /// The quantity a DoF must hit at the end: displacement (position interface) or velocity
@@ -23,6 +23,10 @@ pub struct DofProblem {
     pub lim: Limits,
     /// `true` for the velocity interface (position free).
     pub velocity_interface: bool,
+    /// Farthest reach forward.
+    up: Reacher,
+    /// Farthest reach backward (the mirrored problem).
+    down: Reacher,
 }
 
 /// The interval of reachable outcomes at one duration, with the two extreme shapes.
@@ -38,6 +42,22 @@ pub struct Reach {
 }
 
 impl DofProblem {
+    /// The problem from `(v0, a0)` to `(vf, af)` with displacement `pd` (ignored by the
+    /// velocity interface).
+    pub fn new(
+        v0: Real,
+        a0: Real,
+        vf: Real,
+        af: Real,
+        pd: Real,
+        lim: Limits,
+        velocity_interface: bool,
+    ) -> Self {
+        let up = Reacher::new(v0, a0, vf, af, &lim);
+        let down = Reacher::new(-v0, -a0, -vf, -af, &lim.mirrored());
+        Self { v0, a0, vf, af, pd, lim, velocity_interface, up, down }
+    }
+
     /// What must be hit exactly: the displacement, or the velocity change.
     #[inline]
     pub fn goal(&self) -> Real {
@@ -63,30 +83,36 @@ impl DofProblem {
             let lo_shape = most_velocity_gain(t, -self.a0, -self.af, &mirror)?.scaled(-1.0);
             let hi = hi_shape.run(self.v0, self.a0).v - self.v0;
             let lo = lo_shape.run(self.v0, self.a0).v - self.v0;
-            return Some(Reach {
-                lo,
-                lo_shape,
-                hi,
-                hi_shape,
-            });
+            return Some(Reach { lo, lo_shape, hi, hi_shape });
         }
-        let (hi, hi_shape) = farthest(t, self.v0, self.a0, self.vf, self.af, &self.lim)?;
-        let (lo_neg, lo_shape) = farthest(t, -self.v0, -self.a0, -self.vf, -self.af, &mirror)?;
-        Some(Reach {
-            lo: -lo_neg,
-            lo_shape: lo_shape.scaled(-1.0),
-            hi,
-            hi_shape,
-        })
+        let (hi, hi_shape) = self.up.farthest(t)?;
+        let (lo_neg, lo_shape) = self.down.farthest(t)?;
+        Some(Reach { lo: -lo_neg, lo_shape: lo_shape.scaled(-1.0), hi, hi_shape })
+    }
+
+    /// How far each end of the reachable interval at `t` lies beyond the goal:
+    /// `(hi - goal, goal - lo)`, both >= 0 when `t` is feasible; `-inf` when no profile of
+    /// that duration exists.
+    pub fn gaps(&self, t: Real) -> (Real, Real) {
+        const NONE: (Real, Real) = (Real::NEG_INFINITY, Real::NEG_INFINITY);
+        let goal = self.goal();
+        if self.velocity_interface {
+            return match self.reach(t) {
+                Some(r) => (r.hi - goal, goal - r.lo),
+                None => NONE,
+            };
+        }
+        match (self.up.farthest_value(t), self.down.farthest_value(t)) {
+            (Some(hi), Some(lo_neg)) => (hi - goal, goal + lo_neg),
+            _ => NONE,
+        }
     }
 
     /// Signed margin by which the goal lies inside the reachable interval at `t`
     /// (negative: outside; `-inf`: no profile of that duration).
     pub fn margin(&self, t: Real) -> Real {
-        match self.reach(t) {
-            Some(r) => (r.hi - self.goal()).min(self.goal() - r.lo),
-            None => Real::NEG_INFINITY,
-        }
+        let (h, l) = self.gaps(t);
+        h.min(l)
     }
 
     /// Whether a profile of exactly duration `t` exists.
@@ -110,18 +136,8 @@ impl DofProblem {
             let t_down = (self.a0 + self.af - 2.0 * l.amin) / j;
             return (t_up.max(t_down).max(0.0), l.amin, l.amax);
         }
-        let cruise_time = |lim: &Limits, v0: Real, a0: Real, vf: Real, af: Real| {
-            let mut s = Shape::new();
-            let ok = append_velocity_change(&mut s, v0, a0, lim.vmax, 0.0, lim)
-                && append_velocity_change(&mut s, lim.vmax, 0.0, vf, af, lim);
-            if ok {
-                s.duration()
-            } else {
-                Real::INFINITY
-            }
-        };
-        let up = cruise_time(l, self.v0, self.a0, self.vf, self.af);
-        let down = cruise_time(&l.mirrored(), -self.v0, -self.a0, -self.vf, -self.af);
+        let up = self.up.cruise_from();
+        let down = self.down.cruise_from();
         (up.max(down), l.vmin, l.vmax)
     }
 }

@@ -69,11 +69,7 @@ impl Generator {
         if !(cycle_s.is_finite() && cycle_s > 0.0) {
             return Err(InputError::CycleTime { value: cycle_s });
         }
-        Ok(Self {
-            dofs,
-            cycle_s,
-            planned_for: None,
-        })
+        Ok(Self { dofs, cycle_s, planned_for: None })
     }
 
     /// DoF count.

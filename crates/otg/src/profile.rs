@@ -25,11 +25,7 @@ pub struct Profile {
 /// Advance a state by `t` under constant jerk `j`.
 #[inline(always)]
 pub fn integrate(t: Real, p: Real, v: Real, a: Real, j: Real) -> (Real, Real, Real) {
-    (
-        p + t * (v + t * (a / 2.0 + t * j / 6.0)),
-        v + t * (a + t * j / 2.0),
-        a + t * j,
-    )
+    (p + t * (v + t * (a / 2.0 + t * j / 6.0)), v + t * (a + t * j / 2.0), a + t * j)
 }
 
 impl Profile {
@@ -112,12 +108,7 @@ impl Profile {
     /// Before 0 the start state is held; after the end the acceleration is kept constant.
     pub fn at(&self, t: Real) -> (Real, Real, Real, Real) {
         if !(t > 0.0) {
-            return (
-                self.p[0],
-                self.v[0],
-                self.a[0],
-                if self.n > 0 { self.jerk[0] } else { 0.0 },
-            );
+            return (self.p[0], self.v[0], self.a[0], if self.n > 0 { self.jerk[0] } else { 0.0 });
         }
         // Linear search: profiles have few segments and this is branch-predictable.
         let mut k = 0;

@@ -3,31 +3,32 @@
 //! The solver reasons about pieces (duration, jerk) relative to a start `(v0, a0)`; only the
 //! final [`crate::Profile`] stores absolute knot states.
 
-use crate::profile::MAX_SEGMENTS;
 use lissom_math::Real;
 
-/// Up to [`MAX_SEGMENTS`] constant-jerk pieces.
+/// Pieces in one extreme or brake shape (a cruise profile has at most seven).
+pub const SHAPE_CAP: usize = 8;
+
+/// Pieces in the blend of two shapes (their breakpoints merged).
+pub const BLEND_CAP: usize = 2 * SHAPE_CAP;
+
+/// Up to `N` constant-jerk pieces.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Shape {
+pub struct Shape<const N: usize = SHAPE_CAP> {
     n: usize,
-    t: [Real; MAX_SEGMENTS],
-    j: [Real; MAX_SEGMENTS],
+    t: [Real; N],
+    j: [Real; N],
 }
 
-impl Default for Shape {
+impl<const N: usize> Default for Shape<N> {
     fn default() -> Self {
         Self::new()
     }
 }
 
-impl Shape {
+impl<const N: usize> Shape<N> {
     /// No pieces.
     pub const fn new() -> Self {
-        Self {
-            n: 0,
-            t: [0.0; MAX_SEGMENTS],
-            j: [0.0; MAX_SEGMENTS],
-        }
+        Self { n: 0, t: [0.0; N], j: [0.0; N] }
     }
 
     /// Append a piece; zero-length pieces are skipped. `false` if `t` is negative, not finite,
@@ -40,7 +41,7 @@ impl Shape {
         if t == 0.0 {
             return true;
         }
-        if self.n == MAX_SEGMENTS {
+        if self.n == N {
             return false;
         }
         self.t[self.n] = t;
@@ -50,16 +51,13 @@ impl Shape {
     }
 
     /// Append every piece of `other`.
-    pub fn extend(&mut self, other: &Shape) -> bool {
+    pub fn extend<const M: usize>(&mut self, other: &Shape<M>) -> bool {
         other.pieces().all(|(t, j)| self.push(t, j))
     }
 
     /// The pieces as (duration, jerk).
     pub fn pieces(&self) -> impl Iterator<Item = (Real, Real)> + '_ {
-        self.t[..self.n]
-            .iter()
-            .copied()
-            .zip(self.j[..self.n].iter().copied())
+        self.t[..self.n].iter().copied().zip(self.j[..self.n].iter().copied())
     }
 
     /// Number of pieces.
@@ -90,15 +88,7 @@ impl Shape {
     /// largest velocity and acceleration met on the way (including inside pieces).
     pub fn run(&self, v0: Real, a0: Real) -> Run {
         let (mut p, mut v, mut a) = (0.0, v0, a0);
-        let mut r = Run {
-            p: 0.0,
-            v: v0,
-            a: a0,
-            v_lo: v0,
-            v_hi: v0,
-            a_lo: a0,
-            a_hi: a0,
-        };
+        let mut r = Run { p: 0.0, v: v0, a: a0, v_lo: v0, v_hi: v0, a_lo: a0, a_hi: a0 };
         for (t, j) in self.pieces() {
             if j != 0.0 {
                 let tz = -a / j;
@@ -126,13 +116,11 @@ impl Shape {
     /// at every instant the jerk is the weighted sum of the two jerks. Because the dynamics are
     /// linear and the limits are convex, the blend keeps every limit both shapes keep, and its
     /// final state is the weighted sum of theirs.
-    pub fn blend(&self, w: Real, other: &Shape) -> Option<Shape> {
-        let mut out = Shape::new();
+    pub fn blend<const M: usize>(&self, w: Real, other: &Shape<M>) -> Option<Shape<BLEND_CAP>> {
+        let mut out = Shape::<BLEND_CAP>::new();
         let (mut i, mut k) = (0, 0);
-        let (mut left_a, mut left_b) = (
-            self.t.first().copied().unwrap_or(0.0),
-            other.t.first().copied().unwrap_or(0.0),
-        );
+        let (mut left_a, mut left_b) =
+            (self.t.first().copied().unwrap_or(0.0), other.t.first().copied().unwrap_or(0.0));
         while i < self.n && k < other.n {
             let step = left_a.min(left_b);
             if !out.push(step, w * self.j[i] + (1.0 - w) * other.j[k]) {

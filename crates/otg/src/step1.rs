@@ -15,55 +15,105 @@ use crate::shape::Shape;
 use crate::velocity::{append_velocity_change, Limits};
 use lissom_math::Real;
 
-/// The farthest-forward profile of duration `t` from `(v0, a0)` to `(vf, af)`:
-/// `(displacement, shape)`, or `None` when no profile of that duration arrives in that state.
-pub fn farthest(
-    t: Real,
+/// The farthest-forward reach of one DoF at any duration, with the duration-independent
+/// parts (the climb to `vmax` and the descent from it) computed once.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reacher {
     v0: Real,
     a0: Real,
     vf: Real,
     af: Real,
-    lim: &Limits,
-) -> Option<(Real, Shape)> {
-    let mut best: Option<(Real, Shape)> = None;
-    let mut consider = |shape: Option<Shape>| {
-        if let Some(s) = shape {
-            if let Some(p) = accept(&s, t, v0, a0, vf, af, lim) {
-                if best.as_ref().is_none_or(|(bp, _)| p > *bp) {
-                    best = Some((p, s));
+    lim: Limits,
+    head: Shape,
+    tail: Shape,
+    cruise_from: Real,
+}
+
+impl Reacher {
+    /// Precompute for the problem `(v0, a0) -> (vf, af)` under `lim`.
+    pub fn new(v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) -> Self {
+        let mut head = Shape::new();
+        let mut tail = Shape::new();
+        let ok = append_velocity_change(&mut head, v0, a0, lim.vmax, 0.0, lim)
+            && append_velocity_change(&mut tail, lim.vmax, 0.0, vf, af, lim);
+        let cruise_from = if ok { head.duration() + tail.duration() } else { Real::INFINITY };
+        Self { v0, a0, vf, af, lim: *lim, head, tail, cruise_from }
+    }
+
+    /// From this duration on, the farthest profile cruises at `vmax` and its reach grows
+    /// linearly with slope `vmax`.
+    pub fn cruise_from(&self) -> Real {
+        self.cruise_from
+    }
+
+    /// The farthest-forward profile of duration `t`: `(displacement, shape)`, or `None` when
+    /// no profile of that duration arrives in the target state.
+    pub fn farthest(&self, t: Real) -> Option<(Real, Shape)> {
+        let mut shape = Shape::new();
+        self.solve::<true>(t, &mut shape).map(|p| (p, shape))
+    }
+
+    /// Only the displacement of [`Reacher::farthest`] (the scan needs no shapes).
+    pub fn farthest_value(&self, t: Real) -> Option<Real> {
+        let mut unused = Shape::new();
+        self.solve::<false>(t, &mut unused)
+    }
+
+    #[inline(always)]
+    fn solve<const KEEP: bool>(&self, t: Real, out: &mut Shape) -> Option<Real> {
+        let (v0, a0, vf, af, lim) = (self.v0, self.a0, self.vf, self.af, &self.lim);
+        let check = |s: Shape, out: &mut Shape| {
+            let p = accept(&s, t, v0, a0, vf, af, lim)?;
+            if KEEP {
+                *out = s;
+            }
+            Some(p)
+        };
+        // When the cruise at vmax fits it is the farthest; when the three free ramps keep every
+        // limit, no limit is active and that answer is final. Otherwise the
+        // acceleration-limited variants compete.
+        if t >= self.cruise_from {
+            return check(self.cruise(t)?, out);
+        }
+        if let Some(p) = three_ramps(t, v0, a0, vf, af, lim).and_then(|s| check(s, out)) {
+            return Some(p);
+        }
+        let mut best: Option<Real> = None;
+        let mut candidate = Shape::new();
+        for case in [three_ramps_hold_max as Case, three_ramps_hold_min, three_ramps_hold_both] {
+            if let Some(p) = case(t, v0, a0, vf, af, lim).and_then(|s| check(s, &mut candidate)) {
+                if best.is_none_or(|bp| p > bp) {
+                    best = Some(p);
+                    if KEEP {
+                        *out = candidate;
+                    }
                 }
             }
         }
-    };
-    consider(cruise(t, v0, a0, vf, af, lim));
-    consider(three_ramps(t, v0, a0, vf, af, lim));
-    consider(three_ramps_hold_max(t, v0, a0, vf, af, lim));
-    consider(three_ramps_hold_min(t, v0, a0, vf, af, lim));
-    consider(three_ramps_hold_both(t, v0, a0, vf, af, lim));
-    best
+        // Just below `cruise_from` round-off can defeat the ramp cases; the cruise with a
+        // zero-length plateau is the same profile.
+        best.or_else(|| self.cruise(t).and_then(|s| check(s, out)))
+    }
+
+    /// Accelerate to `vmax`, cruise, decelerate to `(vf, af)`.
+    fn cruise(&self, t: Real) -> Option<Shape> {
+        let rest = time(t - self.cruise_from, t)?;
+        let mut s = self.head;
+        (s.push(rest, 0.0) && s.extend(&self.tail)).then_some(s)
+    }
 }
 
+type Case = fn(Real, Real, Real, Real, Real, &Limits) -> Option<Shape>;
+
 /// Check a candidate: right duration, right end state, limits held. Returns its displacement.
-fn accept(
-    s: &Shape,
-    t: Real,
-    v0: Real,
-    a0: Real,
-    vf: Real,
-    af: Real,
-    lim: &Limits,
-) -> Option<Real> {
+#[inline(always)]
+fn accept(s: &Shape, t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) -> Option<Real> {
     let r = s.run(v0, a0);
-    let vs = 1.0
-        + v0.abs()
-            .max(vf.abs())
-            .max(lim.vmax.abs())
-            .max(lim.vmin.abs());
+    let vs = 1.0 + v0.abs().max(vf.abs()).max(lim.vmax.abs()).max(lim.vmin.abs());
     let as_ = 1.0 + lim.amax.max(-lim.amin);
     let ok_t = (s.duration() - t).abs() <= 1e-12 * (1.0 + t);
-    let ok_v = (r.v - vf).abs() <= 1e-9 * vs
-        && r.v_hi <= lim.vmax + 1e-12 * vs
-        && r.v_lo >= lim.vmin - 1e-12 * vs;
+    let ok_v =
+        (r.v - vf).abs() <= 1e-9 * vs && r.v_hi <= lim.vmax + 1e-12 * vs && r.v_lo >= lim.vmin - 1e-12 * vs;
     let ok_a = (r.a - af).abs() <= 1e-9 * as_
         && r.a_hi <= lim.amax + 1e-12 * as_
         && r.a_lo >= lim.amin - 1e-12 * as_;
@@ -82,21 +132,8 @@ fn time(x: Real, scale: Real) -> Option<Real> {
     }
 }
 
-/// Accelerate to `vmax`, cruise, decelerate to `(vf, af)`.
-fn cruise(t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) -> Option<Shape> {
-    let mut head = Shape::new();
-    let mut tail = Shape::new();
-    if !(append_velocity_change(&mut head, v0, a0, lim.vmax, 0.0, lim)
-        && append_velocity_change(&mut tail, lim.vmax, 0.0, vf, af, lim))
-    {
-        return None;
-    }
-    let rest = time(t - head.duration() - tail.duration(), t)?;
-    let mut s = head;
-    (s.push(rest, 0.0) && s.extend(&tail)).then_some(s)
-}
-
 /// Ramps `+j, -j, +j` through a peak `ap` and a valley `am`, no plateau.
+#[inline(always)]
 fn three_ramps(t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) -> Option<Shape> {
     let j = lim.jerk;
     // Duration fixes ap - am = w; the velocity change fixes ap^2 - am^2 = k.
@@ -108,24 +145,15 @@ fn three_ramps(t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) ->
     let ap = (w + k / w) / 2.0;
     let am = (k / w - w) / 2.0;
     let mut s = Shape::new();
-    let ok = s.push(time((ap - a0) / j, t)?, j)
-        && s.push(w / j, -j)
-        && s.push(time((af - am) / j, t)?, j);
+    let ok = s.push(time((ap - a0) / j, t)?, j) && s.push(w / j, -j) && s.push(time((af - am) / j, t)?, j);
     ok.then_some(s)
 }
 
 /// Like [`three_ramps`] with a plateau at `amax` after the first ramp.
-fn three_ramps_hold_max(
-    t: Real,
-    v0: Real,
-    a0: Real,
-    vf: Real,
-    af: Real,
-    lim: &Limits,
-) -> Option<Shape> {
+#[inline(always)]
+fn three_ramps_hold_max(t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) -> Option<Shape> {
     let (j, amax) = (lim.jerk, lim.amax);
-    let c = j * (vf - v0) - (amax * amax - a0 * a0) / 2.0 - amax * j * t
-        + amax * (2.0 * amax - a0 + af)
+    let c = j * (vf - v0) - (amax * amax - a0 * a0) / 2.0 - amax * j * t + amax * (2.0 * amax - a0 + af)
         - (amax * amax + af * af) / 2.0;
     let disc = amax * amax - c;
     if disc < 0.0 {
@@ -142,14 +170,8 @@ fn three_ramps_hold_max(
 }
 
 /// Like [`three_ramps`] with a plateau at `amin` after the second ramp.
-fn three_ramps_hold_min(
-    t: Real,
-    v0: Real,
-    a0: Real,
-    vf: Real,
-    af: Real,
-    lim: &Limits,
-) -> Option<Shape> {
+#[inline(always)]
+fn three_ramps_hold_min(t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) -> Option<Shape> {
     let (j, amin) = (lim.jerk, lim.amin);
     let c = amin * j * t + amin * (a0 + 2.0 * amin - af)
         - (a0 * a0 + 2.0 * amin * amin - af * af) / 2.0
@@ -169,14 +191,8 @@ fn three_ramps_hold_min(
 }
 
 /// Three ramps with plateaus at both `amax` and `amin`.
-fn three_ramps_hold_both(
-    t: Real,
-    v0: Real,
-    a0: Real,
-    vf: Real,
-    af: Real,
-    lim: &Limits,
-) -> Option<Shape> {
+#[inline(always)]
+fn three_ramps_hold_both(t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) -> Option<Shape> {
     let (j, amax, amin) = (lim.jerk, lim.amax, lim.amin);
     let t1 = time((amax - a0) / j, t)?;
     let t2 = (amax - amin) / j;
@@ -189,10 +205,7 @@ fn three_ramps_hold_both(
     let hold_max = time((rest - amin * holds) / (amax - amin), t)?;
     let hold_min = time(holds - hold_max, t)?;
     let mut s = Shape::new();
-    let ok = s.push(t1, j)
-        && s.push(hold_max, 0.0)
-        && s.push(t2, -j)
-        && s.push(hold_min, 0.0)
-        && s.push(t3, j);
+    let ok =
+        s.push(t1, j) && s.push(hold_max, 0.0) && s.push(t2, -j) && s.push(hold_min, 0.0) && s.push(t3, j);
     ok.then_some(s)
 }

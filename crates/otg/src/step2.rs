@@ -6,11 +6,11 @@
 //! velocity and acceleration, limits kept, jerk within its bound.
 
 use crate::dof::DofProblem;
-use crate::shape::Shape;
+use crate::shape::{Shape, BLEND_CAP};
 use lissom_math::Real;
 
 /// The profile of duration `t` hitting the goal, or `None` if `t` is not feasible.
-pub fn shape_at(problem: &DofProblem, t: Real) -> Option<Shape> {
+pub fn shape_at(problem: &DofProblem, t: Real) -> Option<Shape<BLEND_CAP>> {
     let r = problem.reach(t)?;
     let goal = problem.goal();
     let tol = problem.goal_tolerance();
@@ -20,18 +20,20 @@ pub fn shape_at(problem: &DofProblem, t: Real) -> Option<Shape> {
     let span = r.hi - r.lo;
     if !(span > tol * 1e-3) {
         // Both extremes coincide: either one is the profile.
-        return Some(if (goal - r.hi).abs() <= (goal - r.lo).abs() {
-            r.hi_shape
-        } else {
-            r.lo_shape
-        });
+        let pick = if (goal - r.hi).abs() <= (goal - r.lo).abs() { r.hi_shape } else { r.lo_shape };
+        return widen(&pick);
     }
     let w = ((goal - r.lo) / span).clamp(0.0, 1.0);
     if w == 1.0 {
-        return Some(r.hi_shape);
+        return widen(&r.hi_shape);
     }
     if w == 0.0 {
-        return Some(r.lo_shape);
+        return widen(&r.lo_shape);
     }
     r.hi_shape.blend(w, &r.lo_shape)
+}
+
+fn widen(s: &Shape) -> Option<Shape<BLEND_CAP>> {
+    let mut out = Shape::<BLEND_CAP>::new();
+    out.extend(s).then_some(out)
 }

@@ -74,12 +74,7 @@ impl Trajectory {
         acceleration: &mut [Real],
         jerk: &mut [Real],
     ) {
-        let n = self
-            .dofs
-            .min(position.len())
-            .min(velocity.len())
-            .min(acceleration.len())
-            .min(jerk.len());
+        let n = self.dofs.min(position.len()).min(velocity.len()).min(acceleration.len()).min(jerk.len());
         for i in 0..n {
             let (p, v, a, j) = self.profiles[i].at(t_s);
             position[i] = p;
@@ -92,11 +87,6 @@ impl Trajectory {
     /// Position extrema of DoF `dof` over `[0, duration]`.
     pub fn position_extrema(&self, dof: usize) -> PositionExtrema {
         let (min, t_min_s, max, t_max_s) = self.profiles[dof].position_extrema();
-        PositionExtrema {
-            min,
-            t_min_s,
-            max,
-            t_max_s,
-        }
+        PositionExtrema { min, t_min_s, max, t_max_s }
     }
 }

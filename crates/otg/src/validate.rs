@@ -198,12 +198,7 @@ pub fn validate(input: &Input) -> Result<(), InputError> {
             if ok {
                 Ok(())
             } else {
-                Err(InputError::LimitSign {
-                    field,
-                    dof,
-                    value,
-                    rule,
-                })
+                Err(InputError::LimitSign { field, dof, value, rule })
             }
         };
         let (vmax, vmin) = (input.max_velocity[dof], input.vmin(dof));
@@ -221,23 +216,11 @@ pub fn validate(input: &Input) -> Result<(), InputError> {
         let af = input.target_acceleration[dof];
         if position && !(vmin..=vmax).contains(&vf) {
             let (field, value, min, max) = ("target_velocity", vf, vmin, vmax);
-            return Err(InputError::TargetOutsideLimits {
-                field,
-                dof,
-                value,
-                min,
-                max,
-            });
+            return Err(InputError::TargetOutsideLimits { field, dof, value, min, max });
         }
         if !(amin..=amax).contains(&af) {
             let (field, value, min, max) = ("target_acceleration", af, amin, amax);
-            return Err(InputError::TargetOutsideLimits {
-                field,
-                dof,
-                value,
-                min,
-                max,
-            });
+            return Err(InputError::TargetOutsideLimits { field, dof, value, min, max });
         }
         if position {
             // Arriving with af > 0 means the velocity rose to vf with a still positive; coming
@@ -249,26 +232,16 @@ pub fn validate(input: &Input) -> Result<(), InputError> {
             let over_up = af < 0.0 && vf + af * af / (2.0 * jmax) > vmax + slack;
             let over_down = af > 0.0 && vf - af * af / (2.0 * jmax) < vmin - slack;
             if over_up || over_down {
-                return Err(InputError::TargetAccelerationUnreachable {
-                    dof,
-                    value: af,
-                    velocity: vf,
-                });
+                return Err(InputError::TargetAccelerationUnreachable { dof, value: af, velocity: vf });
             }
         }
     }
     if !(input.cycle_s.is_finite() && input.cycle_s > 0.0) {
-        if input.duration_discretization == DurationDiscretization::Discrete
-            || input.cycle_s.is_nan()
-        {
-            return Err(InputError::CycleTime {
-                value: input.cycle_s,
-            });
+        if input.duration_discretization == DurationDiscretization::Discrete || input.cycle_s.is_nan() {
+            return Err(InputError::CycleTime { value: input.cycle_s });
         }
         if !(input.cycle_s > 0.0) {
-            return Err(InputError::CycleTime {
-                value: input.cycle_s,
-            });
+            return Err(InputError::CycleTime { value: input.cycle_s });
         }
     }
     if let Some(d) = input.minimum_duration_s {

@@ -28,13 +28,7 @@ impl Limits {
     /// The limits seen by the mirrored problem (every p, v, a negated).
     #[inline]
     pub fn mirrored(&self) -> Self {
-        Self {
-            vmax: -self.vmin,
-            vmin: -self.vmax,
-            amax: -self.amin,
-            amin: -self.amax,
-            jerk: self.jerk,
-        }
+        Self { vmax: -self.vmin, vmin: -self.vmax, amax: -self.amin, amin: -self.amax, jerk: self.jerk }
     }
 }
 
@@ -51,19 +45,14 @@ pub fn append_velocity_change(
     let j = lim.jerk;
     let dv = v1 - v0;
     // Velocity gained by the direct ramp a0 -> a1.
-    let direct = if a1 >= a0 {
-        (a1 * a1 - a0 * a0) / (2.0 * j)
-    } else {
-        (a0 * a0 - a1 * a1) / (2.0 * j)
-    };
+    let direct = if a1 >= a0 { (a1 * a1 - a0 * a0) / (2.0 * j) } else { (a0 * a0 - a1 * a1) / (2.0 * j) };
     let half_sum_sq = (a0 * a0 + a1 * a1) / 2.0;
     if dv >= direct {
         let peak = sqrt_pos(j * dv + half_sum_sq);
         if peak <= lim.amax {
             shape.push(((peak - a0) / j).max(0.0), j) && shape.push(((peak - a1) / j).max(0.0), -j)
         } else {
-            let plateau =
-                (dv - (2.0 * lim.amax * lim.amax - a0 * a0 - a1 * a1) / (2.0 * j)) / lim.amax;
+            let plateau = (dv - (2.0 * lim.amax * lim.amax - a0 * a0 - a1 * a1) / (2.0 * j)) / lim.amax;
             shape.push(((lim.amax - a0) / j).max(0.0), j)
                 && shape.push(plateau.max(0.0), 0.0)
                 && shape.push(((lim.amax - a1) / j).max(0.0), -j)
@@ -71,11 +60,9 @@ pub fn append_velocity_change(
     } else {
         let valley = -sqrt_pos(half_sum_sq - j * dv);
         if valley >= lim.amin {
-            shape.push(((a0 - valley) / j).max(0.0), -j)
-                && shape.push(((a1 - valley) / j).max(0.0), j)
+            shape.push(((a0 - valley) / j).max(0.0), -j) && shape.push(((a1 - valley) / j).max(0.0), j)
         } else {
-            let plateau =
-                (dv - (a0 * a0 + a1 * a1 - 2.0 * lim.amin * lim.amin) / (2.0 * j)) / lim.amin;
+            let plateau = (dv - (a0 * a0 + a1 * a1 - 2.0 * lim.amin * lim.amin) / (2.0 * j)) / lim.amin;
             shape.push(((a0 - lim.amin) / j).max(0.0), -j)
                 && shape.push(plateau.max(0.0), 0.0)
                 && shape.push(((a1 - lim.amin) / j).max(0.0), j)
