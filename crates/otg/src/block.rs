@@ -63,13 +63,23 @@ impl Sample {
     fn feasible(&self, tol: Real) -> bool {
         self.gap[0] >= -tol && self.gap[1] >= -tol
     }
+
+    /// Gap 0 or 1, or (`which` = 2) the smaller of the two: the feasibility margin.
+    #[inline]
+    fn value(&self, which: usize) -> Real {
+        if which == 2 {
+            self.gap[0].min(self.gap[1])
+        } else {
+            self.gap[which]
+        }
+    }
 }
 
 /// Crossing of gap `which` through zero between samples `a` and `b` (of opposite signs), by
 /// the Illinois variant of regula falsi; returns the converged sample on the side where the
 /// gap is >= 0 (or within `tol` of it).
 fn crossing(problem: &DofProblem, which: usize, mut a: Sample, mut b: Sample, tol: Real) -> Sample {
-    let (mut fa, mut fb) = (a.gap[which], b.gap[which]);
+    let (mut fa, mut fb) = (a.value(which), b.value(which));
     let mut side = 0i8;
     let mut last = Real::NAN;
     for _ in 0..64 {
@@ -84,7 +94,7 @@ fn crossing(problem: &DofProblem, which: usize, mut a: Sample, mut b: Sample, to
             break;
         }
         let m = Sample::at(problem, t);
-        let fm = m.gap[which];
+        let fm = m.value(which);
         if fm.abs() <= tol * 1e-3 || (t - last).abs() <= 4.0 * Real::EPSILON * t.abs() {
             if fm >= -tol {
                 return Sample { edge: true, ..m };
@@ -107,7 +117,7 @@ fn crossing(problem: &DofProblem, which: usize, mut a: Sample, mut b: Sample, to
             side = 1;
         }
     }
-    let best = if a.gap[which] >= 0.0 { a } else { b };
+    let best = if a.value(which) >= 0.0 { a } else { b };
     Sample { edge: true, ..best }
 }
 
@@ -161,6 +171,28 @@ pub fn analyze(problem: &DofProblem) -> Option<Feasible> {
     let (t_lin, slope_lo, slope_hi) = problem.linear_from();
     let t_lin = if t_lin.is_finite() { t_lin.max(t0) } else { t0 };
 
+    // A target at rest has no blocked durations (the feasible set is a half-line), so its
+    // edge is the one crossing of the feasibility margin.
+    if !problem.velocity_interface && problem.vf == 0.0 && problem.af == 0.0 {
+        let first = Sample::at(problem, t0);
+        if first.feasible(tol) {
+            return Some(Feasible { t_min: t0, blocks: [(0.0, 0.0); MAX_BLOCKS], n_blocks: 0 });
+        }
+        let half_line = |t_min| Some(Feasible { t_min, blocks: [(0.0, 0.0); MAX_BLOCKS], n_blocks: 0 });
+        if t_lin > t0 {
+            let last = Sample::at(problem, t_lin);
+            if !last.feasible(tol) {
+                return half_line(beyond_linear(problem, t_lin, slope_lo, slope_hi)?);
+            }
+            if !first.value(2).is_nan() {
+                let edge = crossing(problem, 2, first, last, tol);
+                if edge.feasible(tol) {
+                    return half_line(edge.t);
+                }
+            }
+        }
+    }
+
     // Samples on a grid denser near t0, where the reachable interval changes fastest; then
     // every crossing of either gap through zero between grid points, including the pairs of
     // crossings around an extremum that the grid steps over (an island of feasibility or a
@@ -176,7 +208,8 @@ pub fn analyze(problem: &DofProblem) -> Option<Feasible> {
         for which in 0..2 {
             let (a, b) = (pts[k], pts[k + 1]);
             let (fa, fb) = (a.gap[which], b.gap[which]);
-            if fa.is_finite() && fb.is_finite() && (fa >= 0.0) != (fb >= 0.0) && n < pts.len() {
+            // One end may be -inf (no profile that short); the crossing then bisects.
+            if !fa.is_nan() && !fb.is_nan() && (fa >= 0.0) != (fb >= 0.0) && n < pts.len() {
                 pts[n] = crossing(problem, which, a, b, tol);
                 n += 1;
             }
@@ -244,41 +277,63 @@ pub fn analyze(problem: &DofProblem) -> Option<Feasible> {
         prev_ok = ok;
     }
     if !prev_ok {
-        // Past t_lin both ends of the reachable interval move linearly.
-        let last = Sample::at(problem, t_lin);
-        let (h, l) = (last.gap[0], last.gap[1]);
-        if !(h.is_finite() && l.is_finite()) {
-            return None;
-        }
-        let mut wait: Real = 0.0;
-        if h < 0.0 {
-            if !(slope_hi > 0.0) {
-                return None;
-            }
-            wait = wait.max(-h / slope_hi);
-        }
-        if l < 0.0 {
-            if !(slope_lo < 0.0) {
-                return None;
-            }
-            wait = wait.max(l / slope_lo);
-        }
-        let mut t = t_lin + wait;
-        // Step over round-off in the linear extrapolation.
-        let mut step = 1e-15 * (1.0 + t);
-        while !problem.feasible(t) {
-            t += step;
-            step *= 4.0;
-            if step > 1e-6 * (1.0 + t) {
-                return None;
-            }
-        }
-        enter(refine(problem, prev.t.max(t_lin), t, false), &mut out, &mut open_block);
+        enter(beyond_linear(problem, t_lin, slope_lo, slope_hi)?, &mut out, &mut open_block);
     }
     if out.t_min.is_nan() {
         return None;
     }
     Some(out)
+}
+
+/// The first feasible duration past `t_lin`, where both ends of the reachable interval move
+/// linearly (with slopes `slope_lo` <= 0 and `slope_hi` >= 0), for a goal outside the
+/// interval at `t_lin`.
+fn beyond_linear(problem: &DofProblem, t_lin: Real, slope_lo: Real, slope_hi: Real) -> Option<Real> {
+    let last = Sample::at(problem, t_lin);
+    let (h, l) = (last.gap[0], last.gap[1]);
+    if !(h.is_finite() && l.is_finite()) {
+        return None;
+    }
+    let mut wait: Real = 0.0;
+    if h < 0.0 {
+        if !(slope_hi > 0.0) {
+            return None;
+        }
+        wait = wait.max(-h / slope_hi);
+    }
+    if l < 0.0 {
+        if !(slope_lo < 0.0) {
+            return None;
+        }
+        wait = wait.max(l / slope_lo);
+    }
+    let mut t = t_lin + wait;
+    // Step over round-off in the extrapolation, which is otherwise exact.
+    let mut step = 1e-15 * (1.0 + t);
+    while !problem.feasible(t) {
+        t += step;
+        step *= 4.0;
+        if step > 1e-6 * (1.0 + t) {
+            return None;
+        }
+    }
+    Some(t)
+}
+
+/// The first feasible duration after `t` when `t` is infeasible: marches forward with growing
+/// steps, then bisects back to the edge. A fallback for gaps the scan could not see.
+pub fn end_of_gap(problem: &DofProblem, t: Real) -> Option<Real> {
+    let mut step = 1e-9 * (1.0 + t);
+    let mut a = t;
+    for _ in 0..200 {
+        let b = a + step;
+        if problem.feasible(b) {
+            return Some(refine(problem, a, b, false));
+        }
+        a = b;
+        step *= 1.5;
+    }
+    None
 }
 
 /// Bisect a change of feasibility between `a` (feasibility `a_ok`) and `b`; returns the

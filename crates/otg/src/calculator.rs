@@ -97,7 +97,6 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
     let mut t_sync: Real = 0.0;
     let any_sync = dofs[..n].iter().flatten().any(|d| d.synchronized);
     if any_sync {
-        let fits = |t: Real, d: &Dof| d.feasible.contains(t - d.brake_s);
         let mut t = round(
             dofs[..n]
                 .iter()
@@ -112,9 +111,17 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
         for _ in 0..(MAX_DOFS * (crate::block::MAX_BLOCKS + 2)) {
             let mut next = t;
             for d in dofs[..n].iter().flatten().filter(|d| d.synchronized) {
-                if !fits(t, d) {
-                    next = next.max(round(d.brake_s + d.feasible.next_from(t - d.brake_s)));
-                }
+                let t_main = (t - d.brake_s).max(d.feasible.t_min);
+                let resume = if !d.feasible.contains(t_main) {
+                    d.feasible.next_from(t_main)
+                } else if !d.problem.feasible(t_main) {
+                    // A gap too narrow for the scan: find where it ends.
+                    crate::block::end_of_gap(&d.problem, t_main)
+                        .ok_or(PlanError::Synchronization { dof: 0, duration_s: t })?
+                } else {
+                    continue;
+                };
+                next = next.max(round(d.brake_s + resume));
             }
             if next == t {
                 found = true;

@@ -27,6 +27,8 @@ pub struct Reacher {
     head: Shape,
     tail: Shape,
     cruise_from: Real,
+    /// Displacement of head plus tail when the cruise profile is valid, else `None`.
+    cruise_base: Option<Real>,
 }
 
 impl Reacher {
@@ -37,7 +39,14 @@ impl Reacher {
         let ok = append_velocity_change(&mut head, v0, a0, lim.vmax, 0.0, lim)
             && append_velocity_change(&mut tail, lim.vmax, 0.0, vf, af, lim);
         let cruise_from = if ok { head.duration() + tail.duration() } else { Real::INFINITY };
-        Self { v0, a0, vf, af, lim: *lim, head, tail, cruise_from }
+        let mut me = Self { v0, a0, vf, af, lim: *lim, head, tail, cruise_from, cruise_base: None };
+        // The cruise profile's validity does not depend on its plateau length; its reach grows
+        // by vmax per second of plateau.
+        if ok {
+            me.cruise_base =
+                me.cruise(cruise_from).and_then(|s| accept(&s, cruise_from, v0, a0, vf, af, lim));
+        }
+        me
     }
 
     /// From this duration on, the farthest profile cruises at `vmax` and its reach grows
@@ -73,6 +82,9 @@ impl Reacher {
         // limit, no limit is active and that answer is final. Otherwise the
         // acceleration-limited variants compete.
         if t >= self.cruise_from {
+            if !KEEP {
+                return self.cruise_base.map(|p| p + self.lim.vmax * (t - self.cruise_from));
+            }
             return check(self.cruise(t)?, out);
         }
         if let Some(p) = three_ramps(t, v0, a0, vf, af, lim).and_then(|s| check(s, out)) {
