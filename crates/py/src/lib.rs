@@ -5,12 +5,18 @@
 use pyo3::prelude::*;
 
 mod errors;
+mod frames;
 mod otg;
+mod robot;
+mod tracking;
 
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
+    frames::register(m)?;
     otg::register(m)?;
+    robot::register(m)?;
+    tracking::register(m)?;
     Ok(())
 }

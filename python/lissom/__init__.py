@@ -1,0 +1,28 @@
+"""lissom: fast, safe, reactive jerk-limited trajectory control for robot arms.
+
+Subpackages:
+
+* :mod:`lissom.otg` -- time-optimal, jerk-limited online trajectory generation.
+* :mod:`lissom.robot` -- robot models (KUKA LWR-IV, iiwa 7, URDF), FK, Jacobian and IK.
+* :mod:`lissom.frames` -- named transforms, SO(3)/SE(3), frame graph, motion in moving frames.
+* :mod:`lissom.tracking` -- Kalman filters for a target's position and pose.
+
+Errors: every lissom error is a :class:`LissomError`. Bad input raises
+:class:`InvalidInputError`, which is also a :class:`ValueError`; a valid problem without a
+solution raises :class:`PlanningError`.
+"""
+
+from lissom import frames, otg, robot, tracking
+from lissom._native import IkError, InvalidInputError, LissomError, PlanningError, __version__
+
+__all__ = [
+    "IkError",
+    "InvalidInputError",
+    "LissomError",
+    "PlanningError",
+    "__version__",
+    "frames",
+    "otg",
+    "robot",
+    "tracking",
+]

@@ -1,0 +1,225 @@
+"""Properties of our trajectories that need no oracle.
+
+* continuity: integrating the segments independently from the problem's start state reaches
+  every stored knot, and sampling just before and after each knot agrees;
+* jerk within its limit on every segment;
+* synchronized end time (time and phase sync), discrete durations, minimum durations,
+  independent minimum durations (each DoF planned alone);
+* step-through consistency: replanning from a state sampled on the trajectory gives the same
+  remaining trajectory (principle of optimality), and the online Generator, fed back its own
+  output every cycle, follows the original trajectory;
+* position extrema bound the dense samples and are attained.
+
+``LISSOM_OTG_INVARIANT_TRIALS`` sets the problems per family (default 200).
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+from otg_families import FAMILIES, FINAL_TOL, Batch, draw, full_states
+
+from lissom import otg
+
+TRIALS = int(os.environ.get("LISSOM_OTG_INVARIANT_TRIALS", "200"))
+SEED = int(os.environ.get("LISSOM_OTG_SEED", "20261214")) + 1
+FAMILY_NAMES = [f for f in FAMILIES if f != "tiny_motion"] + ["tiny_motion"]
+
+
+def planned(family: str, m: int = TRIALS):
+    """(batch, row, kwargs, trajectory) for every problem of ``family`` we can plan."""
+    for batch in draw(family, SEED, m):
+        _, codes, trajectories = batch.plan_batch()
+        for i in range(batch.m):
+            if codes[i] == 0:
+                yield batch, i, batch.row(i), trajectories[i]
+
+
+def integrate(t: float, p: float, v: float, a: float, j: float) -> tuple[float, float, float]:
+    return p + t * (v + t * (a / 2 + t * j / 6)), v + t * (a + t * j / 2), a + t * j
+
+
+@pytest.mark.parametrize("family", FAMILY_NAMES)
+def test_segments_are_continuous_and_jerk_limited(family: str) -> None:
+    worst = 0.0
+    for _, _, kw, traj in planned(family, TRIALS // 2):
+        jmax = np.broadcast_to(np.asarray(kw["max_jerk"], dtype=float), (traj.dofs,))
+        start = [np.broadcast_to(np.asarray(kw.get(k, 0.0), dtype=float), (traj.dofs,)) for k in (
+            "current_position",
+            "current_velocity",
+            "current_acceleration",
+        )]
+        for dof in range(traj.dofs):
+            durations, jerks = traj.segments(dof)
+            kp, kv, ka = traj.knots(dof)
+            assert np.all(durations > 0.0), "zero-length segments are dropped"
+            assert np.all(np.abs(jerks) <= jmax[dof] * (1 + 1e-12)), (dof, jerks, jmax[dof])
+            p, v, a = (float(x[dof]) for x in start)
+            scale = 1.0 + abs(p)
+            for k, (t, j) in enumerate(zip(durations, jerks, strict=True)):
+                assert (kp[k], kv[k], ka[k]) == pytest.approx((p, v, a), abs=1e-9 * scale)
+                p, v, a = integrate(float(t), p, v, a, float(j))
+                scale = max(scale, 1.0 + abs(p))
+            assert (kp[-1], kv[-1], ka[-1]) == pytest.approx((p, v, a), abs=1e-9 * scale)
+            # Sampling on both sides of each knot agrees to first order in the offset.
+            ends = np.cumsum(durations)
+            if len(ends):
+                eps = 1e-9 * max(1.0, float(ends[-1]))
+                before, after = ends - eps, ends + eps
+                pb, vb, ab = (x[:, dof] for x in traj.sample(before))
+                pa, va, aa = (x[:, dof] for x in traj.sample(after))
+                bound = 2 * eps * (np.abs(vb) + np.abs(ab) + jmax[dof] + 1.0) + 1e-12 * scale
+                worst = max(worst, float(np.max(np.abs(pa - pb) - bound)))
+                assert np.all(np.abs(pa - pb) <= bound)
+                assert np.all(np.abs(va - vb) <= bound)
+                assert np.all(np.abs(aa - ab) <= 2 * eps * jmax[dof] + 1e-12 * (1 + np.abs(ab)))
+
+
+@pytest.mark.parametrize("family", FAMILY_NAMES)
+def test_synchronization_and_durations(family: str) -> None:
+    for batch, i, kw, traj in planned(family):
+        enabled = np.asarray(kw.get("enabled", np.ones(traj.dofs, bool)), dtype=bool)
+        tmin = traj.independent_min_durations_s
+        ends = traj.profile_durations_s
+        T = traj.duration_s
+        tol = 1e-12 * max(1.0, T)
+        assert T >= np.max(tmin[enabled], initial=0.0) - tol
+        if batch.synchronization in ("time", "phase") and batch.control_interface == "position":
+            assert np.all(np.abs(ends[enabled] - T) <= tol), (ends, T)
+        if batch.synchronization == "none":
+            assert np.all(np.abs(ends[enabled] - tmin[enabled]) <= tol)
+        if batch.duration_discretization == "discrete":
+            assert batch.cycle_s is not None
+            cycles = T / batch.cycle_s
+            assert abs(cycles - round(cycles)) <= 1e-9 * max(1.0, cycles), (T, batch.cycle_s)
+        if batch.minimum_duration_s is not None:
+            assert T >= batch.minimum_duration_s[i] - tol
+
+
+@pytest.mark.parametrize("family", ["ruckig_random", "rest_to_rest", "sync_time", "asymmetric"])
+def test_independent_min_durations_equal_single_dof_plans(family: str) -> None:
+    for _, _, kw, traj in planned(family, TRIALS // 4):
+        for dof in range(traj.dofs):
+            one = {k: (v[dof : dof + 1] if isinstance(v, np.ndarray) else v) for k, v in kw.items()}
+            one["synchronization"] = "time"
+            alone = otg.plan(otg.Problem(**one))
+            expect = traj.independent_min_durations_s[dof]
+            assert alone.duration_s == pytest.approx(expect, rel=1e-12, abs=1e-15), (dof, one)
+
+
+def _restart(problem: otg.Problem, p: np.ndarray, v: np.ndarray, a: np.ndarray) -> otg.Problem:
+    q = problem.copy()
+    q.current_position, q.current_velocity, q.current_acceleration = p, v, a
+    return q
+
+
+@pytest.mark.parametrize("family", ["rest_to_rest", "sync_time", "sync_none", "ruckig_random", "discrete"])
+def test_step_through_replanning_gives_the_remaining_trajectory(family: str) -> None:
+    mismatches = []
+    for batch, _, kw, traj in planned(family, TRIALS // 4):
+        problem = otg.Problem(**kw)
+        T = traj.duration_s
+        for frac in (0.13, 0.5, 0.87):
+            t = frac * T
+            if batch.duration_discretization == "discrete":
+                t = np.floor(t / batch.cycle_s) * batch.cycle_s
+            rest = otg.plan(_restart(problem, *traj.at(t)))
+            taus = np.linspace(0.0, T - t, 33)
+            P1, V1, A1 = traj.sample(t + taus)
+            P2, V2, A2 = rest.sample(taus)
+            state_err = max(np.max(np.abs(P1 - P2)), np.max(np.abs(V1 - V2)), np.max(np.abs(A1 - A2)))
+            dt = abs(rest.duration_s - (T - t))
+            # The remaining duration is fixed by optimality. The path is unique for the DoFs that
+            # move on their own time-optimal profile (sync none, or the limiting DoF).
+            if dt > 1e-9 * max(1.0, T) or (batch.synchronization == "none" and state_err > 1e-7):
+                mismatches.append((frac, T, T - t, rest.duration_s, state_err, kw))
+    assert not mismatches, f"{len(mismatches)} replans differ; first: {mismatches[0]}"
+
+
+def test_generator_follows_the_planned_trajectory_when_fed_back() -> None:
+    rng = np.random.default_rng(SEED)
+    batch = Batch("generator", full_states(rng, 10, 7))
+    cycle_s = 0.01
+    for i in range(batch.m):
+        problem = batch.problem(i)
+        traj = otg.plan(problem)
+        generator = otg.Generator(dofs=7, cycle_s=cycle_s)
+        max_cycles = int(np.ceil(traj.duration_s / cycle_s)) + 2
+        for k in range(1, max_cycles + 1):
+            result = generator.update(problem)
+            assert result.ok
+            assert result.new_calculation, "the fed-back state changes the input every cycle"
+            p, v, a = traj.at(min(k * cycle_s, traj.duration_s))
+            if not result.finished:
+                assert np.max(np.abs(result.new_position - p)) <= 1e-7, (i, k)
+            result.pass_to_input(problem)
+            if result.finished:
+                break
+        assert result.finished, f"problem {i} did not finish within {max_cycles} cycles"
+        assert np.allclose(result.new_position, problem.target_position, atol=FINAL_TOL)
+
+
+def test_generator_reuses_the_plan_while_the_input_is_unchanged() -> None:
+    rng = np.random.default_rng(SEED + 1)
+    problem = Batch("generator", full_states(rng, 1, 7)).problem(0)
+    traj = otg.plan(problem)
+    generator = otg.Generator(dofs=7, cycle_s=0.004)
+    first = generator.update(problem)
+    assert first.new_calculation and first.code == otg.ResultCode.WORKING
+    k = 1
+    while True:
+        result = generator.update(problem)
+        k += 1
+        assert not result.new_calculation
+        assert result.time_s == pytest.approx(k * 0.004)
+        p, v, a = traj.at(result.time_s)
+        np.testing.assert_array_equal(result.new_position, p)
+        np.testing.assert_array_equal(result.new_velocity, v)
+        if result.code == otg.ResultCode.FINISHED:
+            break
+        assert k < 10_000
+    assert result.time_s >= traj.duration_s
+    assert generator.trajectory.duration_s == traj.duration_s
+    generator.reset()
+    assert generator.update(problem).new_calculation
+
+
+@pytest.mark.parametrize("family", ["ruckig_random", "rest_to_rest", "sync_phase", "velocity_interface"])
+def test_position_extrema_bound_the_samples(family: str) -> None:
+    for _, _, _, traj in planned(family, TRIALS // 2):
+        ext = traj.position_extrema()
+        P, _, _ = traj.sample(np.linspace(0.0, traj.duration_s, 257))
+        scale = 1e-12 * (1.0 + np.abs(P).max(axis=0))
+        assert np.all(P.min(axis=0) >= ext["min"] - scale)
+        assert np.all(P.max(axis=0) <= ext["max"] + scale)
+        for key, tkey in (("min", "t_min_s"), ("max", "t_max_s")):
+            for dof in range(traj.dofs):
+                p, _, _ = traj.at(float(ext[tkey][dof]))
+                assert p[dof] == pytest.approx(ext[key][dof], abs=1e-9 * (1 + abs(ext[key][dof])))
+
+
+def test_phase_synchronization_moves_on_a_straight_line() -> None:
+    rng = np.random.default_rng(SEED + 2)
+    for _ in range(50):
+        dofs = 6
+        direction = rng.normal(size=dofs)
+        p0 = rng.uniform(-1, 1, dofs)
+        # Limits proportional to the direction, so that the limiting DoF's shape fits every DoF
+        # and phase synchronization cannot fall back to time synchronization.
+        size = np.abs(direction)
+        problem = otg.Problem(
+            current_position=p0,
+            current_velocity=0.3 * direction,
+            target_position=p0 + rng.uniform(0.5, 3.0) * direction,
+            max_velocity=rng.uniform(0.5, 2.0) * size,
+            max_acceleration=rng.uniform(0.5, 2.0) * size,
+            max_jerk=rng.uniform(1.0, 10.0) * size,
+            synchronization="phase",
+        )
+        traj = otg.plan(problem)
+        P, _, _ = traj.sample(np.linspace(0.0, traj.duration_s, 101))
+        d = (P - p0) @ direction / (direction @ direction)
+        off_line = P - p0 - d[:, None] * direction
+        assert np.max(np.abs(off_line)) <= 1e-9, np.max(np.abs(off_line))

@@ -1,0 +1,396 @@
+"""The Kalman trackers on seeded synthetic 20 Hz vision: accuracy, consistency, gating, lost.
+
+Measurements come at a nominal 20 Hz with +-5 ms jitter, 10 % dropouts, 3 % outliers
+(15-30 cm off), 5 mm Gaussian noise per axis, and every fourth one delivered late (after the
+next one). RMSE is of the filtered position at the capture times after a 1 s warm-up,
+relative to the per-axis noise. Runs per scenario come from LISSOM_TRACKING_TRIALS.
+"""
+
+from __future__ import annotations
+
+import os
+from statistics import NormalDist
+
+import lissom
+import numpy as np
+import pytest
+from lissom import frames, tracking
+
+SIGMA_M = 0.005
+N_TRIALS = int(os.environ.get("LISSOM_TRACKING_TRIALS", "10"))
+
+
+def chi2_bounds(dof: int, n_runs: int, probability: float = 0.99) -> tuple[float, float]:
+    """Two-sided bounds of the average of n_runs chi-square(dof) values (Wilson-Hilferty)."""
+    k = dof * n_runs
+    z = NormalDist().inv_cdf(0.5 + probability / 2)
+    c = 2.0 / (9.0 * k)
+    lo = k * (1 - c - z * np.sqrt(c)) ** 3
+    hi = k * (1 - c + z * np.sqrt(c)) ** 3
+    return lo / n_runs, hi / n_runs
+
+
+ORIGIN = np.array([0.5, 0.1, 1.0])
+
+
+def truth(kind: str, t: float) -> tuple[np.ndarray, np.ndarray]:
+    if kind == "still":
+        return ORIGIN.copy(), np.zeros(3)
+    if kind == "constant_velocity":
+        v = np.array([0.2, -0.1, 0.05])
+        return ORIGIN + v * t, v
+    if kind == "sinusoidal":
+        w = 2 * np.pi * 0.25
+        a = np.array([0.1, 0.05, 0.08])
+        return ORIGIN + a * np.sin(w * t), a * w * np.cos(w * t)
+    if kind == "abrupt_stop":
+        v = np.array([0.3, 0.0, -0.1])
+        t_stop = 3.0
+        if t < t_stop:
+            return ORIGIN + v * t, v
+        return ORIGIN + v * t_stop, np.zeros(3)
+    raise ValueError(kind)
+
+
+# One configuration per scenario, matched to how much the motion departs from the model.
+SCENARIOS = {
+    "still": dict(model="constant_velocity", process_noise=1e-6),
+    "constant_velocity": dict(model="constant_velocity", process_noise=1e-4),
+    "sinusoidal": dict(model="constant_acceleration", process_noise=0.1),
+    "abrupt_stop": dict(model="constant_velocity", process_noise=1e-2),
+}
+RMSE_LIMIT = {"still": 0.3, "constant_velocity": 0.5, "sinusoidal": 0.8, "abrupt_stop": 0.85}
+
+
+def measurements(kind: str, seed: int, duration_s: float = 10.0):
+    """(t_s, z, is_outlier) in delivery order."""
+    rng = np.random.default_rng(seed)
+    out = []
+    t = 0.0
+    while t < duration_s:
+        if not out or rng.random() > 0.10:
+            p, _ = truth(kind, t)
+            outlier = len(out) > 10 and rng.random() < 0.03
+            if outlier:
+                d = rng.normal(size=3)
+                z = p + d / np.linalg.norm(d) * rng.uniform(0.15, 0.30)
+            else:
+                z = p + rng.normal(0.0, SIGMA_M, 3)
+            out.append((t, z, outlier))
+        t += 0.05 + rng.uniform(-0.005, 0.005)
+    # Every fourth measurement arrives after the next one (latency jitter).
+    for i in range(4, len(out) - 1, 4):
+        out[i], out[i + 1] = out[i + 1], out[i]
+    return out
+
+
+def run_scenario(kind: str, seed: int):
+    tracker = tracking.PositionTracker(
+        measurement_noise_m=SIGMA_M, initial_velocity_std_m_s=0.5, **SCENARIOS[kind]
+    )
+    errors, nees, n_outliers, n_outliers_rejected, n_good_rejected = [], [], 0, 0, 0
+    t_newest = -1.0
+    for t, z, outlier in measurements(kind, seed):
+        accepted = tracker.update(t, z)
+        late = t < t_newest
+        t_newest = max(t, t_newest)
+        if outlier:
+            n_outliers += 1
+            n_outliers_rejected += not accepted
+        else:
+            n_good_rejected += not accepted
+        if t > 1.0 and not late:
+            p_true, v_true = truth(kind, t)
+            p, v = tracker.predict(t)
+            errors.append(p - p_true)
+            cov = tracker.covariance(t)[:6, :6]
+            e = np.concatenate([p - p_true, v - v_true])
+            nees.append(float(e @ np.linalg.solve(cov, e)))
+    rmse_ratio = float(np.sqrt(np.mean(np.square(errors)))) / SIGMA_M
+    return rmse_ratio, float(np.mean(nees)), n_outliers, n_outliers_rejected, n_good_rejected
+
+
+@pytest.mark.parametrize("kind", list(SCENARIOS))
+def test_scenario_accuracy_and_gating(kind: str) -> None:
+    results = [run_scenario(kind, seed) for seed in range(N_TRIALS)]
+    rmse = np.mean([r[0] for r in results])
+    mean_nees = np.mean([r[1] for r in results])
+    n_out = sum(r[2] for r in results)
+    n_rej = sum(r[3] for r in results)
+    n_good_rej = sum(r[4] for r in results)
+    print(
+        f"\n{kind}: RMSE/noise {rmse:.3f}, mean NEES {mean_nees:.2f} (dof 6), "
+        f"outliers rejected {n_rej}/{n_out}, good measurements rejected {n_good_rej}"
+    )
+    assert rmse < RMSE_LIMIT[kind]
+    assert n_rej == n_out
+    # Deterministic motions are not draws from the model: the filter must not be
+    # over-confident (NEES far above dof), though it may be conservative.
+    assert mean_nees < 2.0 * 6
+    assert n_good_rej <= 0.01 * N_TRIALS * 200
+
+
+def sample_model_run(
+    model: str, q: float, rng: np.random.Generator, times: np.ndarray, v_std: float, a_std: float
+):
+    """Truth drawn exactly from the tracker's own model at the given times."""
+    order = 2 if model == "constant_velocity" else 3
+    x = np.zeros((order, 3))
+    x[0] = rng.normal(0.0, 0.1, 3)
+    x[1] = rng.normal(0.0, v_std, 3)
+    if order == 3:
+        x[2] = rng.normal(0.0, a_std, 3)
+    states = []
+    t_prev = times[0]
+    for t in times:
+        dt = t - t_prev
+        t_prev = t
+        if dt > 0:
+            f = np.zeros((order, order))
+            qm = np.zeros((order, order))
+            for i in range(order):
+                for j in range(order):
+                    if j >= i:
+                        f[i, j] = dt ** (j - i) / _fact(j - i)
+                    p = 2 * order - 1 - i - j
+                    qm[i, j] = q * dt**p / (p * _fact(order - 1 - i) * _fact(order - 1 - j))
+            chol = np.linalg.cholesky(qm + 1e-30 * np.eye(order))
+            x = f @ x + chol @ rng.normal(size=(order, 3))
+        states.append(x.copy())
+    return states
+
+
+def _fact(n: int) -> float:
+    out = 1.0
+    for k in range(2, n + 1):
+        out *= k
+    return out
+
+
+@pytest.mark.parametrize(("model", "q"), [("constant_velocity", 0.05), ("constant_acceleration", 0.5)])
+def test_nees_inside_chi_square_bounds(model: str, q: float) -> None:
+    n_runs = max(50, 10 * N_TRIALS)
+    rng = np.random.default_rng(11)
+    order = 2 if model == "constant_velocity" else 3
+    dof = 3 * order
+    n_steps = 60
+    sums = np.zeros(n_steps)
+    for _ in range(n_runs):
+        steps = 0.05 + rng.uniform(-0.005, 0.005, n_steps) + 0.05 * (rng.random(n_steps) < 0.2)
+        times = np.concatenate([[0.0], np.cumsum(steps[:-1])])
+        states = sample_model_run(model, q, rng, times, 0.3, 1.0)
+        tracker = tracking.PositionTracker(
+            measurement_noise_m=SIGMA_M,
+            process_noise=q,
+            model=model,
+            initial_velocity_std_m_s=0.3,
+            initial_acceleration_std_m_s2=1.0,
+            gate_probability=1.0,
+            lost_after_s=100.0,
+        )
+        for k, (t, x) in enumerate(zip(times, states, strict=True)):
+            assert tracker.update(t, x[0] + rng.normal(0.0, SIGMA_M, 3))
+            p, v, a = tracker.predict_state(t)
+            est = np.stack([p, v, a])[:order]
+            e = (x - est).reshape(-1)  # [p, v, (a)] each xyz, the tracker's ordering
+            sums[k] += e @ np.linalg.solve(tracker.covariance(t), e)
+    per_step = sums / n_runs
+    lo, hi = chi2_bounds(dof, n_runs)
+    inside = np.mean((per_step >= lo) & (per_step <= hi))
+    print(
+        f"\n{model}: mean NEES {per_step.mean():.3f} (dof {dof}), {inside:.0%} of steps in 99% bounds "
+        f"[{lo:.2f}, {hi:.2f}] over {n_runs} runs"
+    )
+    assert inside >= 0.9
+    assert abs(per_step.mean() / dof - 1.0) < 0.1
+
+
+def test_outlier_is_rejected_and_reported() -> None:
+    tracker = tracking.PositionTracker(measurement_noise_m=SIGMA_M, process_noise=1e-3)
+    for k in range(20):
+        assert tracker.update(0.05 * k, ORIGIN)
+    assert tracker.update(1.0, ORIGIN + [0.2, 0.0, 0.0]) is False
+    assert tracker.last_outcome == "outlier"
+    assert tracker.last_mahalanobis2 > tracker.gate_threshold
+    assert tracker.counts == {"accepted": 20, "outliers": 1, "too_old": 0}
+    p, _ = tracker.predict(1.0)
+    assert np.linalg.norm(p - ORIGIN) < 1e-3
+
+
+def test_lost_after_timeout_and_restart() -> None:
+    tracker = tracking.PositionTracker(measurement_noise_m=SIGMA_M, process_noise=1e-3, lost_after_s=0.3)
+    assert tracker.status(0.0) == "uninitialized"
+    with pytest.raises(tracking.TrackingError) as info:
+        tracker.predict(0.0)
+    assert info.value.kind == "not_initialized"
+    for k in range(10):
+        tracker.update(0.05 * k, ORIGIN)
+    assert tracker.status(0.45 + 0.29) == "tracking"
+    assert tracker.status(0.45 + 0.31) == "lost"
+    # Outliers do not keep a track alive.
+    assert tracker.update(0.6, ORIGIN + 1.0) is False
+    assert tracker.status(0.8) == "lost"
+    assert tracker.update(1.0, ORIGIN + 1.0)
+    assert tracker.last_outcome == "initialized"
+    assert tracker.status(1.0) == "tracking"
+    p, v = tracker.predict(1.0)
+    np.testing.assert_allclose(p, ORIGIN + 1.0)
+    np.testing.assert_allclose(v, 0.0)
+
+
+def test_late_measurement_equals_in_order_and_too_old_is_rejected() -> None:
+    rng = np.random.default_rng(5)
+    ms = [(0.05 * k, ORIGIN + [0.1 * 0.05 * k, 0, 0] + rng.normal(0, SIGMA_M, 3)) for k in range(40)]
+    a = tracking.PositionTracker(process_noise=0.01)
+    b = tracking.PositionTracker(process_noise=0.01)
+    for t, z in ms:
+        a.update(t, z)
+    order = list(range(40))
+    for i in range(1, 39, 3):
+        order[i], order[i + 1] = order[i + 1], order[i]
+    for i in order:
+        assert b.update(*ms[i])
+    for t in (1.9, 1.95, 2.3):
+        np.testing.assert_allclose(a.predict(t)[0], b.predict(t)[0], atol=1e-12)
+        np.testing.assert_allclose(a.covariance(t), b.covariance(t), atol=1e-15)
+    assert b.update(0.1, ORIGIN) is False
+    assert b.last_outcome == "too_old"
+    with pytest.raises(tracking.TrackingError):
+        b.predict(0.1)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [
+        (dict(measurement_noise_m=-0.005), "measurement_noise_m"),
+        (dict(measurement_noise_m=float("nan")), "measurement_noise_m"),
+        (dict(process_noise=-1.0), "process_noise"),
+        (dict(process_noise=float("inf")), "process_noise"),
+        (dict(lost_after_s=0.0), "lost_after_s"),
+        (dict(gate_probability=1.5), "gate_probability"),
+        (dict(model="constant_jerk"), "model"),
+    ],
+)
+def test_bad_configuration_names_the_argument(kwargs: dict, field: str) -> None:
+    with pytest.raises(lissom.InvalidInputError) as info:
+        tracking.PositionTracker(**kwargs)
+    assert info.value.field == field
+    assert field in str(info.value)
+    assert isinstance(info.value, ValueError)
+
+
+def test_bad_measurements_name_the_argument() -> None:
+    tracker = tracking.PositionTracker()
+    with pytest.raises(lissom.InvalidInputError, match="t_s"):
+        tracker.update(float("nan"), ORIGIN)
+    with pytest.raises(lissom.InvalidInputError, match=r"position\[1\] = inf"):
+        tracker.update(0.0, [0.0, float("inf"), 0.0])
+    with pytest.raises(lissom.InvalidInputError, match="shape"):
+        tracker.update(0.0, [0.0, 1.0])
+    with pytest.raises(lissom.InvalidInputError, match="covariance"):
+        tracker.update(0.0, ORIGIN, covariance=-np.eye(3))
+    with pytest.raises(lissom.InvalidInputError, match="covariance"):
+        tracker.update(0.0, ORIGIN, covariance=[[1, 0.5, 0], [0, 1, 0], [0, 0, 1]])
+    assert tracker.status(0.0) == "uninitialized"
+
+
+def test_constant_acceleration_model_recovers_acceleration() -> None:
+    rng = np.random.default_rng(9)
+    acc = np.array([0.4, -0.2, 0.1])
+    tracker = tracking.PositionTracker(model="constant_acceleration", process_noise=1e-3)
+    assert tracker.state_dim == 9
+    for k in range(200):
+        t = 0.05 * k
+        tracker.update(t, ORIGIN + 0.5 * acc * t * t + rng.normal(0, SIGMA_M, 3))
+    p, v, a = tracker.predict_state(10.0)
+    np.testing.assert_allclose(a, acc, atol=0.05)
+    np.testing.assert_allclose(v, acc * 10.0, atol=0.05)
+
+
+def rotation_about(axis, angle):
+    return frames.so3_exp(np.asarray(axis, float) / np.linalg.norm(axis) * angle)
+
+
+def test_pose_tracker_orientation_nees_and_flip_rejection() -> None:
+    rng = np.random.default_rng(21)
+    sigma_rad = 0.02
+    q_rot = 0.2
+    n_runs = max(50, 10 * N_TRIALS)
+    n_steps = 40
+    sums = np.zeros(n_steps)
+    for _ in range(n_runs):
+        tracker = tracking.PoseTracker(
+            measurement_noise_rad=sigma_rad,
+            angular_process_noise=q_rot,
+            process_noise=0.05,
+            initial_angular_velocity_std_rad_s=0.5,
+            gate_probability=1.0,
+        )
+        r = frames.so3_exp(rng.normal(0, 2.0, 3))
+        w = rng.normal(0, 0.5, 3)
+        t = 0.0
+        for k in range(n_steps):
+            t_next = 0.05 * k
+            while t < t_next - 1e-12:
+                h = min(1e-3, t_next - t)
+                w = w + rng.normal(0, np.sqrt(q_rot * h), 3)
+                r = frames.so3_exp(w * h) @ r
+                t += h
+            pose = np.eye(4)
+            pose[:3, :3] = frames.so3_exp(rng.normal(0, sigma_rad, 3)) @ r
+            pose[:3, 3] = ORIGIN
+            assert tracker.update(t_next, pose)
+            est, _, w_est = tracker.predict(t_next)
+            e = np.concatenate([frames.so3_log(r @ est[:3, :3].T), w - w_est])
+            _, cov_rot = tracker.covariance(t_next)
+            sums[k] += e @ np.linalg.solve(cov_rot, e)
+    per_step = sums / n_runs
+    lo, hi = chi2_bounds(6, n_runs)
+    inside = np.mean((per_step >= lo) & (per_step <= hi))
+    print(
+        f"\norientation: mean NEES {per_step.mean():.3f} (dof 6), "
+        f"{inside:.0%} of steps in [{lo:.2f}, {hi:.2f}]"
+    )
+    assert inside >= 0.9
+    assert abs(per_step.mean() / 6 - 1) < 0.1
+
+    # A marker seen upside down (position fine, rotation off by ~180 deg) is gated out.
+    tracker = tracking.PoseTracker(
+        measurement_noise_rad=sigma_rad, angular_process_noise=1e-3, process_noise=1e-3
+    )
+    pose = np.eye(4)
+    pose[:3, 3] = ORIGIN
+    for k in range(20):
+        assert tracker.update(0.05 * k, pose)
+    flipped = pose.copy()
+    flipped[:3, :3] = rotation_about([1, 0, 0], np.pi * 0.99)
+    assert tracker.update(1.0, flipped) is False
+    assert tracker.last_outcome == "outlier"
+    with pytest.raises(lissom.InvalidInputError, match="parent_from_object"):
+        tracker.update(1.05, np.diag([1.0, 1.0, -1.0, 1.0]))
+
+
+def test_pose_tracker_feeds_moving_frame_composition() -> None:
+    """Mode 2: a grasp point fixed in a turning object, through the tracker's frame motion."""
+    w = np.array([0.0, 0.0, 0.5])
+    v = np.array([0.1, 0.0, 0.0])
+    tracker = tracking.PoseTracker(process_noise=1e-4, angular_process_noise=1e-4, measurement_noise_rad=0.01)
+    for k in range(100):
+        t = 0.05 * k
+        pose = np.eye(4)
+        pose[:3, :3] = frames.so3_exp(w * t)
+        pose[:3, 3] = ORIGIN + v * t
+        tracker.update(t, pose)
+    motion = tracker.frame_motion(5.0)
+    pose_m, v_m, w_m, a_m, alpha_m = motion
+    p, pv, pa = frames.point_in_parent(
+        pose_m,
+        linear_velocity=v_m,
+        angular_velocity=w_m,
+        linear_acceleration=a_m,
+        angular_acceleration=alpha_m,
+        point_position=[0.1, 0.0, 0.0],
+    )
+    r = pose_m[:3, :3] @ [0.1, 0.0, 0.0]
+    np.testing.assert_allclose(pv, v + np.cross(w, r), atol=2e-3)
+    np.testing.assert_allclose(pa, np.cross(w, np.cross(w, r)), atol=2e-3)
