@@ -87,17 +87,24 @@ impl Reacher {
             }
             return check(self.cruise(t)?, out);
         }
-        if let Some(p) = three_ramps(t, v0, a0, vf, af, lim).and_then(|s| check(s, out)) {
-            return Some(p);
+        let j = lim.jerk;
+        if let Some(r) = three_ramps(t, v0, a0, vf, af, lim) {
+            if let Some(p) = r.value(v0, a0, vf, af, lim) {
+                if KEEP {
+                    *out = r.shape(j);
+                }
+                return Some(p);
+            }
         }
         let mut best: Option<Real> = None;
-        let mut candidate = Shape::new();
         for case in [three_ramps_hold_max as Case, three_ramps_hold_min, three_ramps_hold_both] {
-            if let Some(p) = case(t, v0, a0, vf, af, lim).and_then(|s| check(s, &mut candidate)) {
-                if best.is_none_or(|bp| p > bp) {
-                    best = Some(p);
-                    if KEEP {
-                        *out = candidate;
+            if let Some(r) = case(t, v0, a0, vf, af, lim) {
+                if let Some(p) = r.value(v0, a0, vf, af, lim) {
+                    if best.is_none_or(|bp| p > bp) {
+                        best = Some(p);
+                        if KEEP {
+                            *out = r.shape(j);
+                        }
                     }
                 }
             }
@@ -115,7 +122,7 @@ impl Reacher {
     }
 }
 
-type Case = fn(Real, Real, Real, Real, Real, &Limits) -> Option<Shape>;
+type Case = fn(Real, Real, Real, Real, Real, &Limits) -> Option<Ramps>;
 
 /// Check a candidate: right duration, right end state, limits held. Returns its displacement.
 #[inline(always)]
@@ -144,9 +151,76 @@ fn time(x: Real, scale: Real) -> Option<Real> {
     }
 }
 
+/// The three-ramp family: jerk `+j` for `t1`, hold for `h1`, `-j` for `t2`, hold for `h2`,
+/// `+j` for `t3`. Every non-cruise farthest profile is one of these.
+#[derive(Clone, Copy, Debug)]
+struct Ramps {
+    t1: Real,
+    h1: Real,
+    t2: Real,
+    h2: Real,
+    t3: Real,
+}
+
+impl Ramps {
+    /// Displacement, if the pieces keep the velocity and acceleration limits and arrive at
+    /// `(vf, af)`. Closed-form integration of the five pieces, tracking the velocity peak
+    /// (where the falling ramp crosses a = 0) and valleys (where a rising ramp does).
+    #[inline(always)]
+    fn value(&self, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) -> Option<Real> {
+        let j = lim.jerk;
+        let (mut p, mut v, mut a) = (0.0, v0, a0);
+        let (mut v_lo, mut v_hi) = (v0.min(vf), v0.max(vf));
+        // A ramp with jerk `jj` over `tt`, noting the interior velocity extremum.
+        let mut ramp = |tt: Real, jj: Real, p: &mut Real, v: &mut Real, a: &mut Real| {
+            let tz = -*a / jj;
+            if tz > 0.0 && tz < tt {
+                let vz = *v + tz * (*a + tz * jj / 2.0);
+                v_lo = v_lo.min(vz);
+                v_hi = v_hi.max(vz);
+            }
+            *p += tt * (*v + tt * (*a / 2.0 + tt * jj / 6.0));
+            *v += tt * (*a + tt * jj / 2.0);
+            *a += tt * jj;
+        };
+        ramp(self.t1, j, &mut p, &mut v, &mut a);
+        let a_peak = a;
+        p += self.h1 * (v + self.h1 * a / 2.0);
+        v += self.h1 * a;
+        let v_after_hold = v;
+        ramp(self.t2, -j, &mut p, &mut v, &mut a);
+        let a_valley = a;
+        p += self.h2 * (v + self.h2 * a / 2.0);
+        v += self.h2 * a;
+        let v_knots = [v_after_hold, v];
+        ramp(self.t3, j, &mut p, &mut v, &mut a);
+        for vk in v_knots {
+            v_lo = v_lo.min(vk);
+            v_hi = v_hi.max(vk);
+        }
+        let vs = 1.0 + v0.abs().max(vf.abs()).max(lim.vmax.abs()).max(lim.vmin.abs());
+        let as_ = 1.0 + lim.amax.max(-lim.amin);
+        let ok = v_hi <= lim.vmax + 1e-12 * vs
+            && v_lo >= lim.vmin - 1e-12 * vs
+            && a_peak <= lim.amax + 1e-12 * as_
+            && a_valley >= lim.amin - 1e-12 * as_
+            && (v - vf).abs() <= 1e-9 * vs
+            && (a - af).abs() <= 1e-9 * as_;
+        ok.then_some(p)
+    }
+
+    fn shape(&self, j: Real) -> Shape {
+        let mut s = Shape::new();
+        for (t, jj) in [(self.t1, j), (self.h1, 0.0), (self.t2, -j), (self.h2, 0.0), (self.t3, j)] {
+            s.push(t, jj);
+        }
+        s
+    }
+}
+
 /// Ramps `+j, -j, +j` through a peak `ap` and a valley `am`, no plateau.
 #[inline(always)]
-fn three_ramps(t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) -> Option<Shape> {
+fn three_ramps(t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) -> Option<Ramps> {
     let j = lim.jerk;
     // Duration fixes ap - am = w; the velocity change fixes ap^2 - am^2 = k.
     let w = (j * t + a0 - af) / 2.0;
@@ -156,14 +230,12 @@ fn three_ramps(t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) ->
     let k = j * (vf - v0) + (a0 * a0 - af * af) / 2.0;
     let ap = (w + k / w) / 2.0;
     let am = (k / w - w) / 2.0;
-    let mut s = Shape::new();
-    let ok = s.push(time((ap - a0) / j, t)?, j) && s.push(w / j, -j) && s.push(time((af - am) / j, t)?, j);
-    ok.then_some(s)
+    Some(Ramps { t1: time((ap - a0) / j, t)?, h1: 0.0, t2: w / j, h2: 0.0, t3: time((af - am) / j, t)? })
 }
 
 /// Like [`three_ramps`] with a plateau at `amax` after the first ramp.
 #[inline(always)]
-fn three_ramps_hold_max(t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) -> Option<Shape> {
+fn three_ramps_hold_max(t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) -> Option<Ramps> {
     let (j, amax) = (lim.jerk, lim.amax);
     let c = j * (vf - v0) - (amax * amax - a0 * a0) / 2.0 - amax * j * t + amax * (2.0 * amax - a0 + af)
         - (amax * amax + af * af) / 2.0;
@@ -172,18 +244,18 @@ fn three_ramps_hold_max(t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &L
         return None;
     }
     let am = amax - disc.sqrt();
-    let hold = time(t - (2.0 * amax - a0 + af - 2.0 * am) / j, t)?;
-    let mut s = Shape::new();
-    let ok = s.push(time((amax - a0) / j, t)?, j)
-        && s.push(hold, 0.0)
-        && s.push(time((amax - am) / j, t)?, -j)
-        && s.push(time((af - am) / j, t)?, j);
-    ok.then_some(s)
+    Some(Ramps {
+        t1: time((amax - a0) / j, t)?,
+        h1: time(t - (2.0 * amax - a0 + af - 2.0 * am) / j, t)?,
+        t2: time((amax - am) / j, t)?,
+        h2: 0.0,
+        t3: time((af - am) / j, t)?,
+    })
 }
 
 /// Like [`three_ramps`] with a plateau at `amin` after the second ramp.
 #[inline(always)]
-fn three_ramps_hold_min(t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) -> Option<Shape> {
+fn three_ramps_hold_min(t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) -> Option<Ramps> {
     let (j, amin) = (lim.jerk, lim.amin);
     let c = amin * j * t + amin * (a0 + 2.0 * amin - af)
         - (a0 * a0 + 2.0 * amin * amin - af * af) / 2.0
@@ -193,18 +265,18 @@ fn three_ramps_hold_min(t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &L
         return None;
     }
     let ap = amin + disc.sqrt();
-    let hold = time(t - (2.0 * ap - a0 - 2.0 * amin + af) / j, t)?;
-    let mut s = Shape::new();
-    let ok = s.push(time((ap - a0) / j, t)?, j)
-        && s.push(time((ap - amin) / j, t)?, -j)
-        && s.push(hold, 0.0)
-        && s.push(time((af - amin) / j, t)?, j);
-    ok.then_some(s)
+    Some(Ramps {
+        t1: time((ap - a0) / j, t)?,
+        h1: 0.0,
+        t2: time((ap - amin) / j, t)?,
+        h2: time(t - (2.0 * ap - a0 - 2.0 * amin + af) / j, t)?,
+        t3: time((af - amin) / j, t)?,
+    })
 }
 
 /// Three ramps with plateaus at both `amax` and `amin`.
 #[inline(always)]
-fn three_ramps_hold_both(t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) -> Option<Shape> {
+fn three_ramps_hold_both(t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) -> Option<Ramps> {
     let (j, amax, amin) = (lim.jerk, lim.amax, lim.amin);
     let t1 = time((amax - a0) / j, t)?;
     let t2 = (amax - amin) / j;
@@ -214,10 +286,6 @@ fn three_ramps_hold_both(t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &
         + (amax * amax - amin * amin) / (2.0 * j)
         + (af * af - amin * amin) / (2.0 * j);
     let rest = vf - v0 - dv_ramps;
-    let hold_max = time((rest - amin * holds) / (amax - amin), t)?;
-    let hold_min = time(holds - hold_max, t)?;
-    let mut s = Shape::new();
-    let ok =
-        s.push(t1, j) && s.push(hold_max, 0.0) && s.push(t2, -j) && s.push(hold_min, 0.0) && s.push(t3, j);
-    ok.then_some(s)
+    let h1 = time((rest - amin * holds) / (amax - amin), t)?;
+    Some(Ramps { t1, h1, t2, h2: time(holds - h1, t)?, t3 })
 }
