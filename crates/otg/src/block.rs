@@ -205,11 +205,18 @@ pub fn analyze(problem: &DofProblem) -> Option<Feasible> {
     }
     let mut n = n_base;
     for k in 0..n_base.saturating_sub(1) {
-        for which in 0..2 {
-            let (a, b) = (pts[k], pts[k + 1]);
+        let (a, b) = (pts[k], pts[k + 1]);
+        // One end may be -inf (no profile that short); the crossing then bisects.
+        let changes = |which: usize| {
             let (fa, fb) = (a.gap[which], b.gap[which]);
-            // One end may be -inf (no profile that short); the crossing then bisects.
-            if !fa.is_nan() && !fb.is_nan() && (fa >= 0.0) != (fb >= 0.0) && n < pts.len() {
+            !fa.is_nan() && !fb.is_nan() && (fa >= 0.0) != (fb >= 0.0)
+        };
+        let changed = [changes(0), changes(1)];
+        // A crossing matters when it is an edge of the feasible set: when feasibility differs
+        // at the two ends, or when both gaps cross (an island or a short gap in between).
+        let edge_between = a.feasible(tol) != b.feasible(tol) || (changed[0] && changed[1]);
+        for which in 0..2 {
+            if changed[which] && edge_between && n < pts.len() {
                 pts[n] = crossing(problem, which, a, b, tol);
                 n += 1;
             }
@@ -217,8 +224,13 @@ pub fn analyze(problem: &DofProblem) -> Option<Feasible> {
                 continue;
             }
             let prev = pts[k - 1];
-            let fp = prev.gap[which];
+            let (fp, fa, fb) = (prev.gap[which], a.gap[which], b.gap[which]);
             if !(fp.is_finite() && fa.is_finite() && fb.is_finite()) {
+                continue;
+            }
+            // An extremum of this gap between grid points can only open an island or a gap
+            // where the other gap is non-negative.
+            if a.gap[1 - which] < -tol {
                 continue;
             }
             let sign = if fa >= fp && fa >= fb && fa < 0.0 {

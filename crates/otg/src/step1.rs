@@ -88,16 +88,27 @@ impl Reacher {
             return check(self.cruise(t)?, out);
         }
         let j = lim.jerk;
-        if let Some(r) = three_ramps(t, v0, a0, vf, af, lim) {
+        // Which acceleration limits the free three-ramp profile breaks tells which plateaus the
+        // farthest profile has; try that variant first and the others only if it fails.
+        let mut order: [Case; 3] = [three_ramps_hold_max, three_ramps_hold_min, three_ramps_hold_both];
+        if let Some((r, ap, am)) = three_ramps(t, v0, a0, vf, af, lim) {
             if let Some(p) = r.value(v0, a0, vf, af, lim) {
                 if KEEP {
                     *out = r.shape(j);
                 }
                 return Some(p);
             }
+            let (over, under) = (ap > lim.amax, am < lim.amin);
+            if over && under {
+                order = [three_ramps_hold_both, three_ramps_hold_max, three_ramps_hold_min];
+            } else if under {
+                order = [three_ramps_hold_min, three_ramps_hold_both, three_ramps_hold_max];
+            } else if over {
+                order = [three_ramps_hold_max, three_ramps_hold_both, three_ramps_hold_min];
+            }
         }
         let mut best: Option<Real> = None;
-        for case in [three_ramps_hold_max as Case, three_ramps_hold_min, three_ramps_hold_both] {
+        for case in order {
             if let Some(r) = case(t, v0, a0, vf, af, lim) {
                 if let Some(p) = r.value(v0, a0, vf, af, lim) {
                     if best.is_none_or(|bp| p > bp) {
@@ -106,6 +117,8 @@ impl Reacher {
                             *out = r.shape(j);
                         }
                     }
+                    // Plateau variants are exclusive away from their common boundaries.
+                    break;
                 }
             }
         }
@@ -220,7 +233,7 @@ impl Ramps {
 
 /// Ramps `+j, -j, +j` through a peak `ap` and a valley `am`, no plateau.
 #[inline(always)]
-fn three_ramps(t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) -> Option<Ramps> {
+fn three_ramps(t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) -> Option<(Ramps, Real, Real)> {
     let j = lim.jerk;
     // Duration fixes ap - am = w; the velocity change fixes ap^2 - am^2 = k.
     let w = (j * t + a0 - af) / 2.0;
@@ -230,7 +243,8 @@ fn three_ramps(t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) ->
     let k = j * (vf - v0) + (a0 * a0 - af * af) / 2.0;
     let ap = (w + k / w) / 2.0;
     let am = (k / w - w) / 2.0;
-    Some(Ramps { t1: time((ap - a0) / j, t)?, h1: 0.0, t2: w / j, h2: 0.0, t3: time((af - am) / j, t)? })
+    let ramps = Ramps { t1: time((ap - a0) / j, t)?, h1: 0.0, t2: w / j, h2: 0.0, t3: time((af - am) / j, t)? };
+    Some((ramps, ap, am))
 }
 
 /// Like [`three_ramps`] with a plateau at `amax` after the first ramp.

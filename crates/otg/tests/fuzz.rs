@@ -1,0 +1,170 @@
+//! Property test: `validate`, `plan` and `Generator::update` never panic, whatever the floats.
+//!
+//! Two input distributions: arbitrary bit patterns (NaN, infinities, subnormals, huge values:
+//! mostly rejected by validation), and plausible but extreme problems that reach the solver.
+
+use lissom_otg::{
+    plan, validate, ControlInterface, DurationDiscretization, Generator, Input, Output, ResultCode,
+    Synchronization, Trajectory, MAX_DOFS,
+};
+use proptest::prelude::*;
+
+fn any_float() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        4 => proptest::num::f64::ANY,
+        2 => -10.0..10.0f64,
+        1 => Just(0.0),
+        1 => Just(-0.0),
+        1 => Just(1e-300),
+        1 => Just(f64::MAX),
+        1 => Just(f64::MIN_POSITIVE),
+        1 => Just(1e12),
+    ]
+}
+
+/// Magnitudes over the range users hit and beyond, either sign.
+fn extreme_float() -> impl Strategy<Value = f64> {
+    (-15.0..6.0f64, any::<bool>(), 0..8u8).prop_map(|(exp, negative, special)| match special {
+        0 => 0.0,
+        _ => {
+            let x = 10f64.powf(exp);
+            if negative {
+                -x
+            } else {
+                x
+            }
+        }
+    })
+}
+
+fn positive_extreme() -> impl Strategy<Value = f64> {
+    (-4.0..5.0f64).prop_map(|e| 10f64.powf(e))
+}
+
+fn options() -> impl Strategy<Value = (ControlInterface, Synchronization, DurationDiscretization)> {
+    (
+        prop_oneof![Just(ControlInterface::Position), Just(ControlInterface::Velocity)],
+        prop_oneof![
+            Just(Synchronization::Time),
+            Just(Synchronization::TimeIfNecessary),
+            Just(Synchronization::Phase),
+            Just(Synchronization::None),
+        ],
+        prop_oneof![Just(DurationDiscretization::Continuous), Just(DurationDiscretization::Discrete)],
+    )
+}
+
+type Fields = [[f64; MAX_DOFS]; 11];
+
+/// `Fields` from a flat vector (strategies over vectors keep their value trees on the heap;
+/// nested arrays of strategies overflow the test thread's stack).
+fn fields(flat: &[f64]) -> Fields {
+    let mut f = [[0.0; MAX_DOFS]; 11];
+    for (k, x) in flat.iter().enumerate().take(11 * MAX_DOFS) {
+        f[k / MAX_DOFS][k % MAX_DOFS] = *x;
+    }
+    f
+}
+
+fn build(
+    dofs: usize,
+    f: Fields,
+    enabled: [bool; MAX_DOFS],
+    opts: (ControlInterface, Synchronization, DurationDiscretization),
+    cycle_s: f64,
+    minimum: Option<f64>,
+    asymmetric: bool,
+) -> Input {
+    let mut input = Input::new(dofs);
+    input.current_position = f[0];
+    input.current_velocity = f[1];
+    input.current_acceleration = f[2];
+    input.target_position = f[3];
+    input.target_velocity = f[4];
+    input.target_acceleration = f[5];
+    input.max_velocity = f[6];
+    input.max_acceleration = f[7];
+    input.max_jerk = f[8];
+    if asymmetric {
+        input.min_velocity = Some(f[9]);
+        input.min_acceleration = Some(f[10]);
+    }
+    input.enabled = enabled;
+    (input.control_interface, input.synchronization, input.duration_discretization) = opts;
+    input.cycle_s = cycle_s;
+    input.minimum_duration_s = minimum;
+    input
+}
+
+fn exercise(input: &Input) {
+    let valid = validate(input);
+    let mut trajectory = Trajectory::new();
+    let planned = plan(input, &mut trajectory);
+    if valid.is_err() {
+        assert!(planned.is_err(), "plan accepted an input that validate rejects: {input:?}");
+    }
+    if planned.is_ok() {
+        let d = trajectory.duration_s();
+        assert!(d.is_finite() && d >= 0.0, "duration {d} for {input:?}");
+        let mut s = [[0.0; MAX_DOFS]; 4];
+        let [p, v, a, j] = &mut s;
+        trajectory.at(d, p, v, a, j);
+    }
+    let cycle = if input.cycle_s.is_finite() && input.cycle_s > 0.0 { input.cycle_s } else { 0.001 };
+    if let Ok(mut generator) = Generator::new(input.dofs, cycle) {
+        let mut output = Output::default();
+        let mut next = *input;
+        for _ in 0..3 {
+            let code = generator.update(&next, &mut output);
+            if (code as i32) < 0 {
+                assert_ne!(code, ResultCode::Finished);
+                break;
+            }
+            output.pass_to_input(&mut next);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
+
+    #[test]
+    fn arbitrary_floats_never_panic(
+        dofs in 0usize..=MAX_DOFS + 2,
+        flat in proptest::collection::vec(any_float(), 11 * MAX_DOFS),
+        enabled in proptest::collection::vec(any::<bool>(), MAX_DOFS),
+        opts in options(),
+        cycle_s in any_float(),
+        minimum in proptest::option::of(any_float()),
+        asymmetric in any::<bool>(),
+    ) {
+        let mut on = [true; MAX_DOFS];
+        on.iter_mut().zip(&enabled).for_each(|(o, e)| *o = *e);
+        exercise(&build(dofs, fields(&flat), on, opts, cycle_s, minimum, asymmetric));
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+    #[test]
+    fn extreme_but_plausible_problems_never_panic(
+        dofs in 1usize..=4,
+        states in proptest::collection::vec(extreme_float(), 6 * MAX_DOFS),
+        limits in proptest::collection::vec(positive_extreme(), 3 * MAX_DOFS),
+        opts in options(),
+        cycle_s in prop_oneof![Just(0.001), Just(0.004), Just(0.01)],
+        minimum in proptest::option::of(0.0..20.0f64),
+    ) {
+        let mut flat = states;
+        flat.extend(limits);
+        let mut f = fields(&flat);
+        // Keep targets inside the limits so that most problems reach the solver.
+        for i in 0..MAX_DOFS {
+            f[4][i] = f[4][i].clamp(-0.9 * f[6][i], 0.9 * f[6][i]);
+            let room = (2.0 * f[8][i] * (f[6][i] - f[4][i].abs())).sqrt();
+            f[5][i] = f[5][i].clamp(-0.9 * f[7][i].min(room), 0.9 * f[7][i].min(room));
+        }
+        exercise(&build(dofs, f, [true; MAX_DOFS], opts, cycle_s, minimum, false));
+    }
+}

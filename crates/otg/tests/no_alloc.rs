@@ -1,0 +1,113 @@
+//! `Generator::update` (steady cycles, replanning, and every error path) must not allocate.
+//!
+//! A counting global allocator counts allocations made on the thread under test while
+//! counting is switched on (other test-harness threads may allocate freely).
+
+// A `GlobalAlloc` implementation is unsafe by definition. This one only counts and forwards
+// every call to the system allocator unchanged.
+#![allow(unsafe_code)]
+
+mod common;
+
+use common::{full_state, Rng};
+use lissom_otg::{plan, validate, Generator, Output, ResultCode, Trajectory};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static COUNT: Cell<usize> = const { Cell::new(0) };
+}
+
+fn note() {
+    // `try_with`: thread-local storage may already be gone while a thread shuts down.
+    let _ = COUNTING.try_with(|on| {
+        if on.get() {
+            let _ = COUNT.try_with(|c| c.set(c.get() + 1));
+        }
+    });
+}
+
+// SAFETY: every method forwards to `System` with the caller's arguments, so the allocator's
+// contract is exactly `System`'s; the bookkeeping touches only const-initialized thread-locals,
+// which never allocate.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        note();
+        // SAFETY: forwarded unchanged.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        note();
+        // SAFETY: forwarded unchanged.
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        note();
+        // SAFETY: forwarded unchanged.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: forwarded unchanged.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Run `f` and return how many allocations it made on this thread.
+fn allocations(f: impl FnOnce()) -> usize {
+    COUNT.with(|c| c.set(0));
+    COUNTING.with(|on| on.set(true));
+    f();
+    COUNTING.with(|on| on.set(false));
+    COUNT.with(|c| c.get())
+}
+
+#[test]
+fn the_counter_sees_allocations() {
+    let n = allocations(|| {
+        let v: Vec<u64> = std::hint::black_box(vec![1, 2, 3]);
+        drop(v);
+    });
+    assert_eq!(n, 1);
+}
+
+#[test]
+fn update_never_allocates() {
+    let mut rng = Rng::new(7);
+    let problems: Vec<_> = (0..12).map(|k| full_state(&mut rng, 7, k % 3 == 0)).collect();
+    let mut generator = Generator::new(7, 0.01).expect("valid generator");
+    let mut output = Output::default();
+    let mut trajectory = Trajectory::new();
+    let mut codes = Vec::with_capacity(10_000);
+    let n = allocations(|| {
+        for problem in &problems {
+            let mut input = *problem;
+            // First cycle plans; the next ones only sample.
+            for _ in 0..20 {
+                codes.push(generator.update(&input, &mut output));
+            }
+            // Replan every cycle: the target moves and the state is fed back.
+            for _ in 0..15 {
+                input.target_position[0] += 1e-4;
+                codes.push(generator.update(&input, &mut output));
+                output.pass_to_input(&mut input);
+            }
+            // Error paths: invalid values, wrong DoF count, validation and plan directly.
+            let mut bad = input;
+            bad.max_jerk[3] = f64::NAN;
+            codes.push(generator.update(&bad, &mut output));
+            let _ = validate(&bad);
+            bad.dofs = 3;
+            codes.push(generator.update(&bad, &mut output));
+            let _ = plan(problem, &mut trajectory);
+        }
+    });
+    assert_eq!(n, 0, "update allocated {n} times");
+    assert!(codes.contains(&ResultCode::Working));
+    assert!(codes.contains(&ResultCode::InvalidInput));
+}
