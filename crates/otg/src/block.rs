@@ -198,10 +198,25 @@ pub fn analyze(problem: &DofProblem) -> Option<Feasible> {
     // crossings around an extremum that the grid steps over (an island of feasibility or a
     // short blocked gap).
     let n_base = if t_lin > t0 { SCAN_POINTS + 1 } else { 1 };
-    let mut pts = [Sample { t: 0.0, gap: [0.0; 2], edge: false }; 6 * SCAN_POINTS + 2];
+    let mut pts = [Sample { t: 0.0, gap: [0.0; 2], edge: false }; 8 * SCAN_POINTS + 12];
     for (k, p) in pts[..n_base].iter_mut().enumerate() {
         let s = k as Real / SCAN_POINTS as Real;
         *p = Sample::at(problem, t0 + (t_lin - t0) * s * s);
+    }
+    // Durations where no profile reaches the end velocity and acceleration at all (a blocked
+    // interval of the velocity problem) make both gaps -inf; their edges are added as grid
+    // points, since the goal can be inside the reachable interval just past such an edge.
+    let mut n_base = n_base;
+    for k in 0..n_base.saturating_sub(1) {
+        let (a, b) = (pts[k], pts[k + 1]);
+        let (a_none, b_none) = (a.gap[0] == Real::NEG_INFINITY, b.gap[0] == Real::NEG_INFINITY);
+        if a_none != b_none && n_base < SCAN_POINTS + 5 {
+            pts[n_base] = reach_edge(problem, a.t, b.t, a_none);
+            n_base += 1;
+        }
+    }
+    if n_base > SCAN_POINTS + 1 {
+        sort_by_time(&mut pts[..n_base]);
     }
     let mut n = n_base;
     for k in 0..n_base.saturating_sub(1) {
@@ -248,14 +263,7 @@ pub fn analyze(problem: &DofProblem) -> Option<Feasible> {
             }
         }
     }
-    // Insertion sort: short and nearly sorted.
-    for i in 1..n {
-        let mut k = i;
-        while k > 0 && pts[k - 1].t > pts[k].t {
-            pts.swap(k - 1, k);
-            k -= 1;
-        }
-    }
+    sort_by_time(&mut pts[..n]);
 
     let mut out = Feasible { t_min: Real::NAN, blocks: [(0.0, 0.0); MAX_BLOCKS], n_blocks: 0 };
     let mut open_block = false;
@@ -346,6 +354,36 @@ pub fn end_of_gap(problem: &DofProblem, t: Real) -> Option<Real> {
         step *= 1.5;
     }
     None
+}
+
+/// Insertion sort by time: the lists are short and nearly sorted.
+fn sort_by_time(pts: &mut [Sample]) {
+    for i in 1..pts.len() {
+        let mut k = i;
+        while k > 0 && pts[k - 1].t > pts[k].t {
+            pts.swap(k - 1, k);
+            k -= 1;
+        }
+    }
+}
+
+/// The edge between durations with and without any profile, bisected between `a` and `b`
+/// (`a_none`: no profile at `a`); returns the sample on the side that has profiles.
+fn reach_edge(problem: &DofProblem, mut a: Real, mut b: Real, a_none: bool) -> Sample {
+    for _ in 0..60 {
+        let m = 0.5 * (a + b);
+        if !(m > a.min(b) && m < a.max(b)) {
+            break;
+        }
+        let none = problem.gaps(m).0 == Real::NEG_INFINITY;
+        if none == a_none {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    // `a` stays on the side that matches `a_none`, `b` on the other.
+    Sample::at(problem, if a_none { b } else { a })
 }
 
 /// Bisect a change of feasibility between `a` (feasibility `a_ok`) and `b`; returns the

@@ -243,7 +243,8 @@ fn three_ramps(t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) ->
     let k = j * (vf - v0) + (a0 * a0 - af * af) / 2.0;
     let ap = (w + k / w) / 2.0;
     let am = (k / w - w) / 2.0;
-    let ramps = Ramps { t1: time((ap - a0) / j, t)?, h1: 0.0, t2: w / j, h2: 0.0, t3: time((af - am) / j, t)? };
+    let ramps =
+        Ramps { t1: time((ap - a0) / j, t)?, h1: 0.0, t2: w / j, h2: 0.0, t3: time((af - am) / j, t)? };
     Some((ramps, ap, am))
 }
 
