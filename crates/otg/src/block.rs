@@ -235,10 +235,24 @@ pub fn analyze(problem: &DofProblem) -> Option<Feasible> {
                 pts[n] = crossing(problem, which, a, b, tol);
                 n += 1;
             }
-            if k == 0 {
-                continue;
-            }
-            let prev = pts[k - 1];
+            // The extremum test looks at three points (prev, a, b) with the middle one most
+            // extreme. In the first interval there is no point before `a`, so a probe just
+            // after t0 stands in as the middle point when it is more extreme than both ends.
+            let (prev, a) = if k == 0 {
+                let (f0, f1) = (a.gap[which], b.gap[which]);
+                if !(f0.is_finite() && f1.is_finite()) || (f0 >= 0.0) != (f1 >= 0.0) {
+                    continue;
+                }
+                let probe = Sample::at(problem, a.t + 1e-3 * (b.t - a.t));
+                let fq = probe.gap[which];
+                let extreme = if f0 < 0.0 { fq > f0 && fq > f1 } else { fq < f0 && fq < f1 };
+                if !extreme {
+                    continue;
+                }
+                (a, probe)
+            } else {
+                (pts[k - 1], a)
+            };
             let (fp, fa, fb) = (prev.gap[which], a.gap[which], b.gap[which]);
             if !(fp.is_finite() && fa.is_finite() && fb.is_finite()) {
                 continue;
