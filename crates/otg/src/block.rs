@@ -13,7 +13,7 @@ use lissom_math::Real;
 pub const MAX_BLOCKS: usize = 4;
 
 /// Grid points in the scan below the linear regime.
-const SCAN_POINTS: usize = 8;
+const SCAN_POINTS: usize = 5;
 
 /// The feasible durations of one DoF: `[t_min, inf)` minus open gaps.
 #[derive(Clone, Copy, Debug, PartialEq)]
