@@ -60,6 +60,26 @@ impl Sample {
         Self { t, gap: [h, l], edge: false }
     }
 
+    /// A sample with only gap `which` (0, 1, or 2 for both) computed; the other is NaN.
+    fn partial(problem: &DofProblem, which: usize, t: Real) -> Self {
+        if which == 2 {
+            return Self::at(problem, t);
+        }
+        let mut gap = [Real::NAN; 2];
+        gap[which] = problem.gap(which, t);
+        Self { t, gap, edge: false }
+    }
+
+    /// Fill in the gap a [`Sample::partial`] left out.
+    fn completed(mut self, problem: &DofProblem) -> Self {
+        for which in 0..2 {
+            if self.gap[which].is_nan() {
+                self.gap[which] = problem.gap(which, self.t);
+            }
+        }
+        self
+    }
+
     fn feasible(&self, tol: Real) -> bool {
         self.gap[0] >= -tol && self.gap[1] >= -tol
     }
@@ -93,11 +113,11 @@ fn crossing(problem: &DofProblem, which: usize, mut a: Sample, mut b: Sample, to
         if !(t > lo && t < hi) {
             break;
         }
-        let m = Sample::at(problem, t);
+        let m = Sample::partial(problem, which, t);
         let fm = m.value(which);
         if fm.abs() <= tol * 1e-3 || (t - last).abs() <= 4.0 * Real::EPSILON * t.abs() {
             if fm >= -tol {
-                return Sample { edge: true, ..m };
+                return Sample { edge: true, ..m.completed(problem) };
             }
         }
         last = t;
@@ -118,7 +138,7 @@ fn crossing(problem: &DofProblem, which: usize, mut a: Sample, mut b: Sample, to
         }
     }
     let best = if a.value(which) >= 0.0 { a } else { b };
-    Sample { edge: true, ..best }
+    Sample { edge: true, ..best.completed(problem) }
 }
 
 /// Successive parabolic interpolation from three samples bracketing an extremum of gap
@@ -136,9 +156,9 @@ fn extremum(problem: &DofProblem, which: usize, mut s: [Sample; 3], sign: Real) 
             // Fall back to a golden step into the larger half.
             t = if x1 - x0 > x2 - x1 { x1 - 0.382 * (x1 - x0) } else { x1 + 0.382 * (x2 - x1) };
         }
-        let m = Sample::at(problem, t);
+        let m = Sample::partial(problem, which, t);
         if (m.gap[which] >= 0.0) != start_positive {
-            return m;
+            return m.completed(problem);
         }
         let fm = sign * m.gap[which];
         // Keep the best point in the middle of the bracket.
@@ -157,7 +177,7 @@ fn extremum(problem: &DofProblem, which: usize, mut s: [Sample; 3], sign: Real) 
             break;
         }
     }
-    s[1]
+    s[1].completed(problem)
 }
 
 /// Analyze one DoF. `None` when no duration is feasible (for example a zero velocity limit

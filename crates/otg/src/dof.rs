@@ -108,6 +108,21 @@ impl DofProblem {
         }
     }
 
+    /// One of [`DofProblem::gaps`]: 0 for `hi - goal`, 1 for `goal - lo`; only that end is
+    /// computed.
+    pub fn gap(&self, which: usize, t: Real) -> Real {
+        if self.velocity_interface {
+            let (h, l) = self.gaps(t);
+            return if which == 0 { h } else { l };
+        }
+        let goal = self.goal();
+        if which == 0 {
+            self.up.farthest_value(t).map_or(Real::NEG_INFINITY, |hi| hi - goal)
+        } else {
+            self.down.farthest_value(t).map_or(Real::NEG_INFINITY, |lo_neg| goal + lo_neg)
+        }
+    }
+
     /// Signed margin by which the goal lies inside the reachable interval at `t`
     /// (negative: outside; `-inf`: no profile of that duration).
     pub fn margin(&self, t: Real) -> Real {
