@@ -115,10 +115,9 @@ fn crossing(problem: &DofProblem, which: usize, mut a: Sample, mut b: Sample, to
         }
         let m = Sample::partial(problem, which, t);
         let fm = m.value(which);
-        if fm.abs() <= tol * 1e-3 || (t - last).abs() <= 4.0 * Real::EPSILON * t.abs() {
-            if fm >= -tol {
-                return Sample { edge: true, ..m.completed(problem) };
-            }
+        let converged = fm.abs() <= tol * 1e-3 || (t - last).abs() <= 4.0 * Real::EPSILON * t.abs();
+        if converged && fm >= -tol {
+            return Sample { edge: true, ..m.completed(problem) };
         }
         last = t;
         if (fm >= 0.0) == (fb >= 0.0) {

@@ -17,6 +17,10 @@
 //! profiles, blocked durations, synchronization, fixed-duration profiles).
 
 #![forbid(unsafe_code)]
+// `!(x > 0.0)` is deliberate throughout: unlike `x <= 0.0` it is also true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+// DoF loops index several parallel fixed-size arrays at once.
+#![allow(clippy::needless_range_loop)]
 
 mod block;
 mod brake;
@@ -31,6 +35,9 @@ mod step2;
 mod trajectory;
 mod validate;
 mod velocity;
+
+#[cfg(test)]
+mod tests_internal;
 
 pub use calculator::plan;
 pub use generator::{Generator, Output};

@@ -60,11 +60,6 @@ impl<const N: usize> Shape<N> {
         self.t[..self.n].iter().copied().zip(self.j[..self.n].iter().copied())
     }
 
-    /// Number of pieces.
-    pub fn len(&self) -> usize {
-        self.n
-    }
-
     /// `true` when there is no piece.
     pub fn is_empty(&self) -> bool {
         self.n == 0
