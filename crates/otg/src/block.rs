@@ -25,12 +25,22 @@ pub struct Feasible {
     pub blocks: [(Real, Real); MAX_BLOCKS],
     /// Number of gaps in use.
     pub n_blocks: usize,
+    /// Durations up to here are classified exactly; above it (after an analysis that stopped
+    /// at the minimum) feasibility is unknown and must be checked directly.
+    pub known_to: Real,
 }
 
 impl Feasible {
-    /// Whether `t` lies in the feasible set.
-    pub fn contains(&self, t: Real) -> bool {
-        t >= self.t_min && !self.blocks[..self.n_blocks].iter().any(|&(l, r)| t > l && t < r)
+    fn half_line(t_min: Real) -> Self {
+        Self { t_min, blocks: [(0.0, 0.0); MAX_BLOCKS], n_blocks: 0, known_to: Real::INFINITY }
+    }
+
+    /// Whether `t` lies in the feasible set; `None` above [`Feasible::known_to`].
+    pub fn contains(&self, t: Real) -> Option<bool> {
+        if t > self.known_to {
+            return None;
+        }
+        Some(t >= self.t_min && !self.blocks[..self.n_blocks].iter().any(|&(l, r)| t > l && t < r))
     }
 
     /// The smallest feasible duration >= `t`.
@@ -46,7 +56,7 @@ impl Feasible {
 }
 
 /// A sampled duration with the two gaps `(hi - goal, goal - lo)` there.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Default)]
 struct Sample {
     t: Real,
     gap: [Real; 2],
@@ -115,7 +125,9 @@ fn crossing(problem: &DofProblem, which: usize, mut a: Sample, mut b: Sample, to
         }
         let m = Sample::partial(problem, which, t);
         let fm = m.value(which);
-        let converged = fm.abs() <= tol * 1e-3 || (t - last).abs() <= 4.0 * Real::EPSILON * t.abs();
+        // Within half the feasibility tolerance the edge is as exact as the goal itself (the
+        // final state then misses by at most that much, far inside the stated precision).
+        let converged = fm.abs() <= 0.5 * tol || (t - last).abs() <= 4.0 * Real::EPSILON * t.abs();
         if converged && fm >= -tol {
             return Sample { edge: true, ..m.completed(problem) };
         }
@@ -179,9 +191,16 @@ fn extremum(problem: &DofProblem, which: usize, mut s: [Sample; 3], sign: Real) 
     s[1].completed(problem)
 }
 
-/// Analyze one DoF. `None` when no duration is feasible (for example a zero velocity limit
-/// with a displacement to travel).
+/// Analyze one DoF completely. `None` when no duration is feasible (for example a zero
+/// velocity limit with a displacement to travel).
 pub fn analyze(problem: &DofProblem) -> Option<Feasible> {
+    analyze_until(problem, false)
+}
+
+/// Analyze one DoF. With `first_only` the scan stops as soon as the shortest feasible
+/// duration is certain, and the result knows nothing above [`Feasible::known_to`]; the
+/// synchronization only needs the minimum of most DoFs.
+pub fn analyze_until(problem: &DofProblem, first_only: bool) -> Option<Feasible> {
     let t0 = problem.earliest();
     if !t0.is_finite() {
         return None;
@@ -195,51 +214,117 @@ pub fn analyze(problem: &DofProblem) -> Option<Feasible> {
     if !problem.velocity_interface && problem.vf == 0.0 && problem.af == 0.0 {
         let first = Sample::at(problem, t0);
         if first.feasible(tol) {
-            return Some(Feasible { t_min: t0, blocks: [(0.0, 0.0); MAX_BLOCKS], n_blocks: 0 });
+            return Some(Feasible::half_line(t0));
         }
-        let half_line = |t_min| Some(Feasible { t_min, blocks: [(0.0, 0.0); MAX_BLOCKS], n_blocks: 0 });
         if t_lin > t0 {
             let last = Sample::at(problem, t_lin);
             if !last.feasible(tol) {
-                return half_line(beyond_linear(problem, t_lin, slope_lo, slope_hi)?);
+                return Some(Feasible::half_line(beyond_linear(problem, t_lin, slope_lo, slope_hi)?));
             }
             if !first.value(2).is_nan() {
-                let edge = crossing(problem, 2, first, last, tol);
+                // The end the goal lies beyond at t0 is the one that crosses it (when both
+                // are -inf, the margin decides).
+                let which = if first.gap[0] == first.gap[1] {
+                    2
+                } else if first.gap[0] < first.gap[1] {
+                    0
+                } else {
+                    1
+                };
+                let edge = crossing(problem, which, first, last, tol);
                 if edge.feasible(tol) {
-                    return half_line(edge.t);
+                    return Some(Feasible::half_line(edge.t));
                 }
             }
         }
     }
 
-    // Samples on a grid denser near t0, where the reachable interval changes fastest; then
-    // every crossing of either gap through zero between grid points, including the pairs of
-    // crossings around an extremum that the grid steps over (an island of feasibility or a
-    // short blocked gap).
-    let n_base = if t_lin > t0 { SCAN_POINTS + 1 } else { 1 };
-    let mut pts = [Sample { t: 0.0, gap: [0.0; 2], edge: false }; 8 * SCAN_POINTS + 12];
-    for (k, p) in pts[..n_base].iter_mut().enumerate() {
-        let s = k as Real / SCAN_POINTS as Real;
-        *p = Sample::at(problem, t0 + (t_lin - t0) * s * s);
+    let mut scan = Scan::new(problem, tol, t0, t_lin);
+    let mut k = 0;
+    while scan.grow_to(k + 2) {
+        scan.process(k);
+        // Everything up to base[k] is final now.
+        if first_only {
+            if let Some(t_min) = scan.first_feasible(scan.base[k].t) {
+                let known_to = scan.base[k].t.max(t_min);
+                return Some(Feasible { known_to, ..Feasible::half_line(t_min) });
+            }
+        }
+        k += 1;
     }
-    // Durations where no profile reaches the end velocity and acceleration at all (a blocked
-    // interval of the velocity problem) make both gaps -inf; their edges are added as grid
-    // points, since the goal can be inside the reachable interval just past such an edge.
-    let mut n_base = n_base;
-    for k in 0..n_base.saturating_sub(1) {
-        let (a, b) = (pts[k], pts[k + 1]);
-        let (a_none, b_none) = (a.gap[0] == Real::NEG_INFINITY, b.gap[0] == Real::NEG_INFINITY);
-        if a_none != b_none && n_base < SCAN_POINTS + 5 {
-            pts[n_base] = reach_edge(problem, a.t, b.t, a_none);
-            n_base += 1;
+    scan.finish(slope_lo, slope_hi)
+}
+
+/// The scan of one DoF's durations between `t0` and `t_lin`, evaluated lazily from the left.
+struct Scan<'a> {
+    problem: &'a DofProblem,
+    tol: Real,
+    t0: Real,
+    t_lin: Real,
+    /// Grid samples, denser near t0 where the reachable interval changes fastest, with the
+    /// edges of durations that have no profile at all inserted between them.
+    base: [Sample; SCAN_POINTS + 6],
+    n_base: usize,
+    /// Next grid index to evaluate.
+    next_grid: usize,
+    /// Crossings of either gap through zero found between base samples.
+    extra: [Sample; 6 * SCAN_POINTS + 8],
+    n_extra: usize,
+}
+
+impl<'a> Scan<'a> {
+    fn new(problem: &'a DofProblem, tol: Real, t0: Real, t_lin: Real) -> Self {
+        let base = [Sample::default(); SCAN_POINTS + 6];
+        let extra = [Sample::default(); 6 * SCAN_POINTS + 8];
+        Self { problem, tol, t0, t_lin, base, n_base: 0, next_grid: 0, extra, n_extra: 0 }
+    }
+
+    fn grid_points(&self) -> usize {
+        if self.t_lin > self.t0 {
+            SCAN_POINTS + 1
+        } else {
+            1
         }
     }
-    if n_base > SCAN_POINTS + 1 {
-        sort_by_time(&mut pts[..n_base]);
+
+    /// Evaluate grid samples until there are at least `n` base samples (or the grid is used
+    /// up); returns whether there are.
+    fn grow_to(&mut self, n: usize) -> bool {
+        while self.n_base < n && self.next_grid < self.grid_points() {
+            let s = self.next_grid as Real / SCAN_POINTS as Real;
+            let sample = Sample::at(self.problem, self.t0 + (self.t_lin - self.t0) * s * s);
+            self.next_grid += 1;
+            // Durations where no profile reaches the end velocity and acceleration at all (a
+            // blocked interval of the velocity problem) make both gaps -inf; their edges join
+            // the grid, since the goal can be inside the reachable interval just past one.
+            if self.n_base > 0 && self.n_base + 1 < self.base.len() {
+                let last = self.base[self.n_base - 1];
+                let (a_none, b_none) =
+                    (last.gap[0] == Real::NEG_INFINITY, sample.gap[0] == Real::NEG_INFINITY);
+                if a_none != b_none {
+                    self.base[self.n_base] = reach_edge(self.problem, last.t, sample.t, a_none);
+                    self.n_base += 1;
+                }
+            }
+            if self.n_base < self.base.len() {
+                self.base[self.n_base] = sample;
+                self.n_base += 1;
+            }
+        }
+        self.n_base >= n
     }
-    let mut n = n_base;
-    for k in 0..n_base.saturating_sub(1) {
-        let (a, b) = (pts[k], pts[k + 1]);
+
+    fn push(&mut self, s: Sample) {
+        if self.n_extra < self.extra.len() {
+            self.extra[self.n_extra] = s;
+            self.n_extra += 1;
+        }
+    }
+
+    /// Crossings in the interval (base[k], base[k+1]), and around an extremum at base[k].
+    fn process(&mut self, k: usize) {
+        let (problem, tol) = (self.problem, self.tol);
+        let (a, b) = (self.base[k], self.base[k + 1]);
         // One end may be -inf (no profile that short); the crossing then bisects.
         let changes = |which: usize| {
             let (fa, fb) = (a.gap[which], b.gap[which]);
@@ -250,14 +335,13 @@ pub fn analyze(problem: &DofProblem) -> Option<Feasible> {
         // at the two ends, or when both gaps cross (an island or a short gap in between).
         let edge_between = a.feasible(tol) != b.feasible(tol) || (changed[0] && changed[1]);
         for which in 0..2 {
-            if changed[which] && edge_between && n < pts.len() {
-                pts[n] = crossing(problem, which, a, b, tol);
-                n += 1;
+            if changed[which] && edge_between {
+                self.push(crossing(problem, which, a, b, tol));
             }
-            // The extremum test looks at three points (prev, a, b) with the middle one most
+            // The extremum test looks at three points (prev, mid, b) with the middle one most
             // extreme. In the first interval there is no point before `a`, so a probe just
             // after t0 stands in as the middle point when it is more extreme than both ends.
-            let (prev, a) = if k == 0 {
+            let (prev, mid) = if k == 0 {
                 let (f0, f1) = (a.gap[which], b.gap[which]);
                 if !(f0.is_finite() && f1.is_finite()) || (f0 >= 0.0) != (f1 >= 0.0) {
                     continue;
@@ -270,15 +354,15 @@ pub fn analyze(problem: &DofProblem) -> Option<Feasible> {
                 }
                 (a, probe)
             } else {
-                (pts[k - 1], a)
+                (self.base[k - 1], a)
             };
-            let (fp, fa, fb) = (prev.gap[which], a.gap[which], b.gap[which]);
+            let (fp, fa, fb) = (prev.gap[which], mid.gap[which], b.gap[which]);
             if !(fp.is_finite() && fa.is_finite() && fb.is_finite()) {
                 continue;
             }
             // An extremum of this gap between grid points can only open an island or a gap
             // where the other gap is non-negative.
-            if a.gap[1 - which] < -tol {
+            if mid.gap[1 - which] < -tol {
                 continue;
             }
             let sign = if fa >= fp && fa >= fb && fa < 0.0 {
@@ -288,54 +372,89 @@ pub fn analyze(problem: &DofProblem) -> Option<Feasible> {
             } else {
                 continue;
             };
-            let ext = extremum(problem, which, [prev, a, b], sign);
-            if (ext.gap[which] >= 0.0) != (fa >= 0.0) && n + 1 < pts.len() {
-                pts[n] = crossing(problem, which, prev, ext, tol);
-                pts[n + 1] = crossing(problem, which, ext, b, tol);
-                n += 2;
+            let ext = extremum(problem, which, [prev, mid, b], sign);
+            if (ext.gap[which] >= 0.0) != (fa >= 0.0) {
+                self.push(crossing(problem, which, prev, ext, tol));
+                self.push(crossing(problem, which, ext, b, tol));
             }
         }
     }
-    sort_by_time(&mut pts[..n]);
 
-    let mut out = Feasible { t_min: Real::NAN, blocks: [(0.0, 0.0); MAX_BLOCKS], n_blocks: 0 };
-    let mut open_block = false;
-    let enter = |t: Real, out: &mut Feasible, open_block: &mut bool| {
-        if out.t_min.is_nan() {
-            out.t_min = t;
-        } else if *open_block && out.n_blocks < MAX_BLOCKS {
-            out.blocks[out.n_blocks].1 = t;
-            out.n_blocks += 1;
-        }
-        *open_block = false;
-    };
-    let mut prev = pts[0];
-    let mut prev_ok = prev.feasible(tol);
-    if prev_ok {
-        enter(prev.t, &mut out, &mut open_block);
+    /// All samples so far, sorted by time, into `out`; returns how many.
+    fn sorted(&self, out: &mut [Sample; 7 * SCAN_POINTS + 14]) -> usize {
+        let n = self.n_base + self.n_extra;
+        out[..self.n_base].copy_from_slice(&self.base[..self.n_base]);
+        out[self.n_base..n].copy_from_slice(&self.extra[..self.n_extra]);
+        sort_by_time(&mut out[..n]);
+        n
     }
-    for &p in &pts[1..n] {
-        let ok = p.feasible(tol);
-        if ok && !prev_ok {
-            let edge = if p.edge { p.t } else { refine(problem, prev.t, p.t, false) };
-            enter(edge, &mut out, &mut open_block);
-        } else if !ok && prev_ok {
-            let edge = if prev.edge { prev.t } else { refine(problem, prev.t, p.t, true) };
-            if !out.t_min.is_nan() && out.n_blocks < MAX_BLOCKS {
-                out.blocks[out.n_blocks].0 = edge;
+
+    /// The shortest feasible duration among the samples up to `t_final`, if there is one.
+    fn first_feasible(&self, t_final: Real) -> Option<Real> {
+        let candidate = self.base[..self.n_base].iter().chain(&self.extra[..self.n_extra]);
+        if !candidate.clone().any(|p| p.t <= t_final && p.feasible(self.tol)) {
+            return None;
+        }
+        let mut pts = [Sample::default(); 7 * SCAN_POINTS + 14];
+        let n = self.sorted(&mut pts);
+        let mut prev: Option<Sample> = None;
+        for &p in &pts[..n] {
+            if p.feasible(self.tol) {
+                return Some(match prev {
+                    None => p.t,
+                    Some(_) if p.edge => p.t,
+                    Some(q) => refine(self.problem, q.t, p.t, false),
+                });
             }
-            open_block = true;
+            prev = Some(p);
         }
-        prev = p;
-        prev_ok = ok;
+        None
     }
-    if !prev_ok {
-        enter(beyond_linear(problem, t_lin, slope_lo, slope_hi)?, &mut out, &mut open_block);
+
+    /// The whole feasible set from all samples, plus the linear regime past `t_lin`.
+    fn finish(&self, slope_lo: Real, slope_hi: Real) -> Option<Feasible> {
+        let (problem, tol) = (self.problem, self.tol);
+        let mut pts = [Sample::default(); 7 * SCAN_POINTS + 14];
+        let n = self.sorted(&mut pts);
+        let mut out = Feasible::half_line(Real::NAN);
+        let mut open_block = false;
+        let enter = |t: Real, out: &mut Feasible, open_block: &mut bool| {
+            if out.t_min.is_nan() {
+                out.t_min = t;
+            } else if *open_block && out.n_blocks < MAX_BLOCKS {
+                out.blocks[out.n_blocks].1 = t;
+                out.n_blocks += 1;
+            }
+            *open_block = false;
+        };
+        let mut prev = pts[0];
+        let mut prev_ok = prev.feasible(tol);
+        if prev_ok {
+            enter(prev.t, &mut out, &mut open_block);
+        }
+        for &p in &pts[1..n] {
+            let ok = p.feasible(tol);
+            if ok && !prev_ok {
+                let edge = if p.edge { p.t } else { refine(problem, prev.t, p.t, false) };
+                enter(edge, &mut out, &mut open_block);
+            } else if !ok && prev_ok {
+                let edge = if prev.edge { prev.t } else { refine(problem, prev.t, p.t, true) };
+                if !out.t_min.is_nan() && out.n_blocks < MAX_BLOCKS {
+                    out.blocks[out.n_blocks].0 = edge;
+                }
+                open_block = true;
+            }
+            prev = p;
+            prev_ok = ok;
+        }
+        if !prev_ok {
+            enter(beyond_linear(problem, self.t_lin, slope_lo, slope_hi)?, &mut out, &mut open_block);
+        }
+        if out.t_min.is_nan() {
+            return None;
+        }
+        Some(out)
     }
-    if out.t_min.is_nan() {
-        return None;
-    }
-    Some(out)
 }
 
 /// The first feasible duration past `t_lin`, where both ends of the reachable interval move

@@ -11,7 +11,7 @@
 //! 4. **Fixed-duration profiles** (`step2.rs`) for every DoF at that duration; with phase
 //!    synchronization, collinear problems instead scale the limiting DoF's profile.
 
-use crate::block::{analyze, Feasible};
+use crate::block::{analyze, analyze_until, Feasible};
 use crate::brake::{position_brake, velocity_brake};
 use crate::dof::DofProblem;
 use crate::input::{ControlInterface, DurationDiscretization, Input, Synchronization, MAX_DOFS};
@@ -69,7 +69,9 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
             lim,
             velocity_interface,
         );
-        let feasible = analyze(&problem).ok_or(PlanError::ExtremalProfile { dof: i })?;
+        // Only the minimum is needed up front; gaps above it are looked up when a candidate
+        // duration lands beyond what this scan classified.
+        let feasible = analyze_until(&problem, true).ok_or(PlanError::ExtremalProfile { dof: i })?;
         let brake_s = brake.duration();
         trajectory.independent_min_durations_s[i] = brake_s + feasible.t_min;
         let at_rest_target = input.target_velocity[i] == 0.0 && input.target_acceleration[i] == 0.0;
@@ -110,18 +112,12 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
         // a DoF has at most MAX_BLOCKS gaps, so this ends.
         for _ in 0..(MAX_DOFS * (crate::block::MAX_BLOCKS + 2)) {
             let mut next = t;
-            for d in dofs[..n].iter().flatten().filter(|d| d.synchronized) {
+            for d in dofs[..n].iter_mut().flatten().filter(|d| d.synchronized) {
                 let t_main = (t - d.brake_s).max(d.feasible.t_min);
-                let resume = if !d.feasible.contains(t_main) {
-                    d.feasible.next_from(t_main)
-                } else if !d.problem.feasible(t_main) {
-                    // A gap too narrow for the scan: find where it ends.
-                    crate::block::end_of_gap(&d.problem, t_main)
-                        .ok_or(PlanError::Synchronization { dof: 0, duration_s: t })?
-                } else {
-                    continue;
-                };
-                next = next.max(round(d.brake_s + resume));
+                let resume = settle(d, t_main)?;
+                if resume > t_main {
+                    next = next.max(round(d.brake_s + resume));
+                }
             }
             if next == t {
                 found = true;
@@ -142,13 +138,12 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
         input.synchronization == Synchronization::Phase && try_phase(input, &dofs[..n], t_sync, trajectory);
     if !phase {
         for i in 0..n {
-            let Some(d) = &dofs[i] else { continue };
+            let Some(d) = &mut dofs[i] else { continue };
             let t_main = if d.synchronized {
                 t_sync - d.brake_s
             } else {
-                round(d.brake_s + d.feasible.t_min).max(minimum) - d.brake_s
+                settle(d, round(d.brake_s + d.feasible.t_min).max(minimum) - d.brake_s)?
             };
-            let t_main = if d.synchronized { t_main } else { d.feasible.next_from(t_main) };
             // `(brake + t_min) - brake` may round below `t_min`.
             let t_main = t_main.max(d.feasible.t_min);
             let main = shape_at(&d.problem, t_main)
@@ -166,6 +161,33 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
         return Err(PlanError::Duration { duration_s: trajectory.duration_s, max_s: tol::MAX_DURATION_S });
     }
     Ok(())
+}
+
+/// The first duration >= `t_main` that DoF `d` can end in, completing its analysis when the
+/// quick scan (which stops at the minimum) did not reach that far.
+fn settle(d: &mut Dof, t_main: Real) -> Result<Real, PlanError> {
+    let t_main = t_main.max(d.feasible.t_min);
+    match d.feasible.contains(t_main) {
+        Some(true) => {}
+        Some(false) => return Ok(d.feasible.next_from(t_main)),
+        None => {
+            if d.problem.feasible(t_main) {
+                return Ok(t_main);
+            }
+            d.feasible = analyze(&d.problem).ok_or(PlanError::ExtremalProfile { dof: 0 })?;
+            if d.feasible.contains(t_main) == Some(false) {
+                return Ok(d.feasible.next_from(t_main));
+            }
+        }
+    }
+    // Classified feasible; confirm directly, since a gap narrower than the scan can resolve
+    // would be classified so.
+    if d.problem.feasible(t_main) {
+        Ok(t_main)
+    } else {
+        crate::block::end_of_gap(&d.problem, t_main)
+            .ok_or(PlanError::Synchronization { dof: 0, duration_s: t_main })
+    }
 }
 
 /// Phase synchronization: when every DoF's (displacement, v0, a0, vf, af) is a multiple of

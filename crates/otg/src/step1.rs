@@ -71,6 +71,15 @@ impl Reacher {
     #[inline(always)]
     fn solve<const KEEP: bool>(&self, t: Real, out: &mut Shape) -> Option<Real> {
         let (v0, a0, vf, af, lim) = (self.v0, self.a0, self.vf, self.af, &self.lim);
+        // A zero duration reaches only the start, and only when it is the target state.
+        if t <= 0.0 {
+            return (t == 0.0 && v0 == vf && a0 == af).then(|| {
+                if KEEP {
+                    *out = Shape::new();
+                }
+                0.0
+            });
+        }
         let check = |s: Shape, out: &mut Shape| {
             let p = accept(&s, t, v0, a0, vf, af, lim)?;
             if KEEP {
