@@ -1,7 +1,10 @@
 //! The online front end: call [`Generator::update`] once per control cycle.
 //!
 //! It replans in the same call whenever the input differs from the one it last planned for,
-//! and otherwise samples the stored trajectory one cycle further. It never allocates.
+//! advanced to the state it last commanded, and otherwise samples the stored trajectory one
+//! cycle further: feeding the output back with [`Output::pass_to_input`] costs one sample per
+//! cycle, and an input whose current state is left unchanged replans from it every cycle.
+//! It never allocates.
 
 use crate::calculator::plan;
 use crate::input::{Input, MAX_DOFS};
@@ -115,6 +118,15 @@ impl Generator {
             output.new_velocity[i] = v;
             output.new_acceleration[i] = a;
             output.new_jerk[i] = j;
+        }
+        // Advance the stored input to the state just commanded, so that an input closed over
+        // the output (`Output::pass_to_input`) compares equal next cycle and only samples,
+        // while any other change (a new target, a measured state) replans.
+        if let Some(planned) = &mut self.planned_for {
+            let n = self.dofs;
+            planned.current_position[..n].copy_from_slice(&output.new_position[..n]);
+            planned.current_velocity[..n].copy_from_slice(&output.new_velocity[..n]);
+            planned.current_acceleration[..n].copy_from_slice(&output.new_acceleration[..n]);
         }
         if t >= traj.duration_s {
             ResultCode::Finished

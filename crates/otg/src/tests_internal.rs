@@ -197,3 +197,43 @@ fn brake_ends_in_a_safe_state() {
         assert!(inside && no_overshoot, "unsafe after brake: v0 {v0} a0 {a0} -> {r:?} {lim:?}");
     }
 }
+
+#[test]
+fn generator_samples_when_fed_back_and_replans_on_change() {
+    use crate::{Generator, Input, Output, ResultCode};
+    let mut input = Input::new(2);
+    input.target_position[..2].copy_from_slice(&[1.0, -0.5]);
+    let mut g = Generator::new(2, 0.01).unwrap();
+    let mut out = Output::default();
+    assert_eq!(g.update(&input, &mut out), ResultCode::Working);
+    assert!(out.new_calculation);
+    let duration = out.trajectory.duration_s();
+    // Closed loop: no new calculation, time advances, the state follows the trajectory.
+    for k in 2..50 {
+        out.pass_to_input(&mut input);
+        g.update(&input, &mut out);
+        assert!(!out.new_calculation, "replanned at cycle {k}");
+        assert!((out.time_s - 0.01 * k as Real).abs() < 1e-12);
+        let (p, _, _, _) = out.trajectory.profile(0).at(out.time_s);
+        assert_eq!(out.new_position[0], p);
+    }
+    // A new target replans in the same call, from the commanded state.
+    let before = out.new_position[0];
+    out.pass_to_input(&mut input);
+    input.target_position[0] = 2.0;
+    g.update(&input, &mut out);
+    assert!(out.new_calculation && out.trajectory.duration_s() != duration);
+    // One cycle further at most at full speed (vmax = 1).
+    assert!((out.new_position[0] - before).abs() <= 0.01 + 1e-12);
+    // Run to the end: Finished, at the target.
+    let mut code = ResultCode::Working;
+    for _ in 0..10_000 {
+        out.pass_to_input(&mut input);
+        code = g.update(&input, &mut out);
+        if code == ResultCode::Finished {
+            break;
+        }
+    }
+    assert_eq!(code, ResultCode::Finished);
+    assert!((out.new_position[0] - 2.0).abs() < 1e-9 && (out.new_position[1] + 0.5).abs() < 1e-9);
+}
