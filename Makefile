@@ -1,5 +1,6 @@
 # lissom developer commands. Every target installs what it needs on first use:
-#   make demo    plan a 7-DoF trajectory and write a plot (out/otg_demo.png)
+#   make demo    simulate the human-to-robot hand-over and write its report (out/handover/)
+#   make demo-otg plan a 7-DoF trajectory and write a plot (out/otg_demo.png)
 #   make test    formatting, lints, Rust tests, Python tests (incl. >= 1e5 problems vs Ruckig)
 #   make bench   side-by-side benchmark against Ruckig, written to bench/runs/<date>-<what>/
 #
@@ -28,7 +29,7 @@ BUILD_INPUTS := Cargo.toml Cargo.lock pyproject.toml \
 
 PY_DIRS := python bench examples
 
-.PHONY: test demo bench bench-rust trials fmt lint build deps clean-stamps
+.PHONY: test demo demo-otg bench bench-rust trials fmt lint build deps clean-stamps
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -56,6 +57,9 @@ test: $(BUILD_STAMP) lint
 	$(BIN)/python -m pytest
 
 demo: $(BUILD_STAMP)
+	MUJOCO_GL=egl $(BIN)/lissom handover --out out/handover
+
+demo-otg: $(BUILD_STAMP)
 	$(BIN)/python examples/01_otg_position.py
 
 bench: $(BUILD_STAMP)

@@ -19,10 +19,9 @@ import subprocess
 import time
 from pathlib import Path
 
+import lissom
 import numpy as np
 import pinocchio as pin
-
-import lissom
 from lissom import robot
 
 
@@ -85,7 +84,16 @@ def main() -> None:
 
     def record(op: str, library: str, passes: list[float], calls: int, note: str = "") -> None:
         for k, t in enumerate(passes):
-            rows.append({"operation": op, "library": library, "pass": k, "calls": calls, "us_per_call": t * 1e6, "note": note})
+            rows.append(
+                {
+                    "operation": op,
+                    "library": library,
+                    "pass": k,
+                    "calls": calls,
+                    "us_per_call": t * 1e6,
+                    "note": note,
+                }
+            )
 
     record("fk", "lissom", time_per_call(arm.fk, q_args), len(q_args))
     record("fk", "pinocchio", time_per_call(pin_fk, q_args), len(q_args))
@@ -121,10 +129,14 @@ def main() -> None:
             iterations["pinocchio"].append(its)
     for lib, times in [("lissom", t_lissom), ("pinocchio", t_pin)]:
         for k, t in enumerate(times):
-            rows.append({"operation": "ik", "library": lib, "pass": k, "calls": 1, "us_per_call": t * 1e6, "note": ""})
+            rows.append(
+                {"operation": "ik", "library": lib, "pass": k, "calls": 1, "us_per_call": t * 1e6, "note": ""}
+            )
 
     with open(out / "raw.csv", "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=["operation", "library", "pass", "calls", "us_per_call", "note"])
+        writer = csv.DictWriter(
+            f, fieldnames=["operation", "library", "pass", "calls", "us_per_call", "note"]
+        )
         writer.writeheader()
         writer.writerows(rows)
 
@@ -168,7 +180,10 @@ def main() -> None:
         except OSError:
             return "n/a"
 
-    cpu = next((ln.split(":", 1)[1].strip() for ln in cmd(["lscpu"]).splitlines() if ln.startswith("Model name")), "n/a")
+    cpu = next(
+        (ln.split(":", 1)[1].strip() for ln in cmd(["lscpu"]).splitlines() if ln.startswith("Model name")),
+        "n/a",
+    )
     setup = [
         f"# Setup, {today}",
         "",

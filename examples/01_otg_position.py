@@ -14,7 +14,6 @@ import sys
 from pathlib import Path
 
 import numpy as np
-
 from lissom import otg
 
 os.environ.setdefault("MPLBACKEND", "Agg")

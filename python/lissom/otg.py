@@ -24,8 +24,8 @@ name (``cycle_s``, ``duration_s``). Arrays are numpy float64 of shape ``(dofs,)`
 trajectory was found for a valid problem.
 
 The classes :class:`Problem`, :class:`Trajectory`, :class:`Generator` and
-:class:`UpdateResult` are the native ones (see ``_native.pyi`` for their signatures): wrapping
-them in Python would add call overhead to the control loop.
+:class:`UpdateResult` and the function :func:`plan` are the native ones (see ``_native.pyi``
+for their signatures): wrapping them in Python would add call overhead to the control loop.
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ import numpy as np
 import numpy.typing as npt
 
 from lissom import _native
-from lissom._native import MAX_DOFS, Generator, Problem, Trajectory, UpdateResult
+from lissom._native import MAX_DOFS, Generator, Problem, Trajectory, UpdateResult, plan
 
 __all__ = [
     "MAX_DOFS",
@@ -96,15 +96,6 @@ def validate(problem: Problem) -> None:
     lie inside them.
     """
     problem.validate()
-
-
-def plan(problem: Problem) -> Trajectory:
-    """Plan the time-optimal, jerk-limited trajectory from the current to the target state.
-
-    Raises :class:`lissom.InvalidInputError` for invalid input and
-    :class:`lissom.PlanningError` when no trajectory was found.
-    """
-    return _native.plan(problem)
 
 
 _Durations = npt.NDArray[np.float64]

@@ -23,7 +23,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-
 from lissom import otg
 
 FINAL_TOL = 1e-9
@@ -129,6 +128,13 @@ class Check:
         return self.final_error <= FINAL_TOL and self.limit_excess <= 0.0 and self.jerk_excess <= 0.0
 
 
+def in_safe_set(v, a, vmin, vmax, amin, amax, jmax) -> np.ndarray:
+    """Inside the limits with no inevitable overshoot: bringing the acceleration to zero at
+    full jerk keeps the velocity inside its limits. Broadcasts over numpy arrays."""
+    v_stop = v + a * np.abs(a) / (2.0 * jmax)
+    return (v <= vmax) & (v >= vmin) & (a <= amax) & (a >= amin) & (v_stop <= vmax) & (v_stop >= vmin)
+
+
 def check_trajectory(kw: dict[str, Any], trajectory: otg.Trajectory, samples: int = 128) -> Check:
     """Verify ``trajectory`` against the problem given as ``otg.Problem`` keyword arguments."""
     dofs = trajectory.dofs
@@ -171,16 +177,12 @@ def check_trajectory(kw: dict[str, Any], trajectory: otg.Trajectory, samples: in
     P, V, A, J = trajectory.sample_with_jerk(times)
     jerk_excess = float(np.max(np.abs(J) - jmax * (1.0 + LIMIT_REL_TOL), initial=-np.inf, where=enabled))
 
-
     tol_v = LIMIT_REL_TOL * np.maximum(1.0, np.maximum(np.abs(vmax), np.abs(vmin)))
     tol_v = np.where(np.isfinite(tol_v), tol_v, 0.0)
     tol_a = LIMIT_REL_TOL * np.maximum(1.0, np.maximum(np.abs(amax), np.abs(amin)))
     over_v = np.maximum(V - vmax - tol_v, vmin - tol_v - V)
     over_a = np.maximum(A - amax - tol_a, amin - tol_a - A)
-    # Velocity reached if the acceleration is brought to zero at full jerk from here.
-    v_stop = V + A * np.abs(A) / (2.0 * jmax)
-    over_stop = np.maximum(v_stop - vmax - tol_v, vmin - tol_v - v_stop)
-    inside = (over_v <= 0.0) & (over_a <= 0.0) & (over_stop <= 0.0)
+    inside = in_safe_set(V, A, vmin - tol_v, vmax + tol_v, amin - tol_a, amax + tol_a, jmax)
     entered = np.maximum.accumulate(inside, axis=0)
     # After its own profile a DoF continues with constant acceleration (sync "none" or a DoF
     # that finishes early): that is outside the trajectory and not checked.
@@ -290,7 +292,12 @@ def _uniform_limits(rng: np.random.Generator, s: tuple[int, int]) -> dict[str, n
 
 
 def _headroom_acceleration(
-    rng: np.random.Generator, v: np.ndarray, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarray, arriving: bool
+    rng: np.random.Generator,
+    v: np.ndarray,
+    vmax: np.ndarray,
+    amax: np.ndarray,
+    jmax: np.ndarray,
+    arriving: bool,
 ) -> np.ndarray:
     """An acceleration of random sign that keeps the state inside the limits: strictly valid."""
     sign = np.where(rng.random(v.shape) < 0.5, -1.0, 1.0)
@@ -369,10 +376,13 @@ def on_limits(rng: np.random.Generator, m: int) -> list[Batch]:
 
 
 def tiny_motion(rng: np.random.Generator, m: int) -> list[Batch]:
-    """Motions of 1e-12 and states with floating-point residue (pantor/ruckig#160)."""
+    """Motions of 1e-20 to 1e-12 (floating-point residue, pantor/ruckig#160) and 1e-8 to 1e-5."""
     s = (m, 3)
     p0 = rng.uniform(-1.0, 1.0, s)
-    scale = 10.0 ** rng.uniform(-20, -12, s)
+    # Half below the final-state tolerance (floating-point residue), half just above it.
+    scale = np.where(
+        rng.random((m, 1)) < 0.5, 10.0 ** rng.uniform(-20, -12, s), 10.0 ** rng.uniform(-8, -5, s)
+    )
     a = {
         "current_position": p0,
         "current_velocity": _nonzero(rng, s, 1.0, 0.5) * scale,

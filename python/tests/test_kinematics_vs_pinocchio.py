@@ -12,10 +12,9 @@ from __future__ import annotations
 
 import os
 
+import lissom
 import numpy as np
 import pytest
-
-import lissom
 from lissom import robot
 
 pin = pytest.importorskip("pinocchio")
@@ -49,7 +48,10 @@ def test_fk_and_jacobian_match_pinocchio(name: str, report) -> None:
         jac = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)
         worst_fk = max(worst_fk, float(np.abs(arm.fk(q) - expected).max()))
         worst_jac = max(worst_jac, float(np.abs(arm.jacobian(q) - jac).max()))
-    report("kinematics vs pinocchio", f"{name}: {TRIALS} configs, max |FK diff| {worst_fk:.2e}, max |J diff| {worst_jac:.2e}")
+    report(
+        "kinematics vs pinocchio",
+        f"{name}: {TRIALS} configs, max |FK diff| {worst_fk:.2e}, max |J diff| {worst_jac:.2e}",
+    )
     assert worst_fk <= 1e-12
     assert worst_jac <= 1e-10
 
@@ -70,7 +72,10 @@ def test_link_frames_and_jdot_qdot_match_pinocchio(name: str, report) -> None:
         poses = arm.link_poses(q)
         for k, fid in enumerate(link_frames):
             worst_links = max(worst_links, float(np.abs(poses[k] - data.oMf[fid].homogeneous).max()))
-    report("kinematics vs pinocchio", f"{name}: link frames max diff {worst_links:.2e}, Jdot*qdot max diff {worst_acc:.2e}")
+    report(
+        "kinematics vs pinocchio",
+        f"{name}: link frames max diff {worst_links:.2e}, Jdot*qdot max diff {worst_acc:.2e}",
+    )
     assert worst_links <= 1e-12
     assert worst_acc <= 1e-10
 

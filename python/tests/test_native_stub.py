@@ -37,3 +37,22 @@ def test_stub_has_no_names_the_module_lacks() -> None:
 
 def test_py_typed_marker_is_shipped() -> None:
     assert Path(lissom.__file__).with_name("py.typed").exists()
+
+
+def test_stub_classes_list_every_public_member() -> None:
+    missing = []
+    for node in ast.parse(STUB.read_text()).body:
+        if not isinstance(node, ast.ClassDef):
+            continue
+        cls = getattr(_native, node.name, None)
+        if not isinstance(cls, type) or issubclass(cls, BaseException):
+            continue
+        declared = set()
+        for item in node.body:
+            if isinstance(item, ast.FunctionDef):
+                declared.add(item.name)
+            elif isinstance(item, ast.AnnAssign) and isinstance(item.target, ast.Name):
+                declared.add(item.target.id)
+        public = {n for n in vars(cls) if not n.startswith("_")}
+        missing += [f"{node.name}.{n}" for n in sorted(public - declared)]
+    assert not missing, f"add these to {STUB.name}: {missing}"

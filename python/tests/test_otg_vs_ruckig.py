@@ -31,9 +31,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pytest
-from otg_families import FAMILIES, FINAL_TOL, Batch, check_trajectory, draw
-
 from lissom import otg
+from otg_families import FAMILIES, FINAL_TOL, Batch, check_trajectory, draw, in_safe_set
 
 ruckig = pytest.importorskip("ruckig")
 
@@ -156,16 +155,14 @@ def below_tolerance(kw: dict) -> bool:
 def starts_outside(kw: dict) -> bool:
     """True when some DoF starts outside its limits or will inevitably leave them."""
     dofs = len(kw["current_position"])
-    v, a = _get(kw, "current_velocity", dofs), _get(kw, "current_acceleration", dofs)
-    amax, jmax = _get(kw, "max_acceleration", dofs), _get(kw, "max_jerk", dofs)
+    amax = _get(kw, "max_acceleration", dofs)
     amin = -amax if kw.get("min_acceleration") is None else _get(kw, "min_acceleration", dofs)
-    outside = (a > amax) | (a < amin)
+    vmax, vmin = np.full(dofs, np.inf), np.full(dofs, -np.inf)
     if kw.get("control_interface", "position") == "position":
         vmax = _get(kw, "max_velocity", dofs)
         vmin = -vmax if kw.get("min_velocity") is None else _get(kw, "min_velocity", dofs)
-        v_stop = v + a * np.abs(a) / (2.0 * jmax)
-        outside |= (v > vmax) | (v < vmin) | (v_stop > vmax) | (v_stop < vmin)
-    return bool(np.any(outside))
+    v, a = _get(kw, "current_velocity", dofs), _get(kw, "current_acceleration", dofs)
+    return not bool(np.all(in_safe_set(v, a, vmin, vmax, amin, amax, _get(kw, "max_jerk", dofs))))
 
 
 def run_batch(batch: Batch, tally: Tally) -> None:
@@ -248,7 +245,8 @@ def run_batch(batch: Batch, tally: Tally) -> None:
             elif starts_outside(kw):
                 tally.longer_braking += 1
                 tally.fail(
-                    f"ours {ours!r} s is longer than Ruckig's valid {ruckig_duration!r} s (start outside limits)",
+                    f"ours {ours!r} s is longer than Ruckig's valid {ruckig_duration!r} s "
+                    "(start outside limits)",
                     b,
                     i,
                 )

@@ -160,10 +160,13 @@ proptest! {
         flat.extend(limits);
         let mut f = fields(&flat);
         // Keep targets inside the limits so that most problems reach the solver.
-        for i in 0..MAX_DOFS {
-            f[4][i] = f[4][i].clamp(-0.9 * f[6][i], 0.9 * f[6][i]);
-            let room = (2.0 * f[8][i] * (f[6][i] - f[4][i].abs())).sqrt();
-            f[5][i] = f[5][i].clamp(-0.9 * f[7][i].min(room), 0.9 * f[7][i].min(room));
+        let [_, _, _, _, vf, af, vmax, amax, jmax, _, _] = &mut f;
+        for (((v, a), (&vm, &am)), &jm) in
+            vf.iter_mut().zip(af.iter_mut()).zip(vmax.iter().zip(amax.iter())).zip(jmax.iter())
+        {
+            *v = v.clamp(-0.9 * vm, 0.9 * vm);
+            let bound = 0.9 * am.min((2.0 * jm * (vm - v.abs())).sqrt());
+            *a = a.clamp(-bound, bound);
         }
         exercise(&build(dofs, f, [true; MAX_DOFS], opts, cycle_s, minimum, false));
     }

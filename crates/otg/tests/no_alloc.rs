@@ -87,9 +87,14 @@ fn update_never_allocates() {
     let n = allocations(|| {
         for problem in &problems {
             let mut input = *problem;
-            // First cycle plans; the next ones only sample.
+            // First cycle plans; fed back, the next ones only sample.
             for _ in 0..20 {
                 codes.push(generator.update(&input, &mut output));
+                output.pass_to_input(&mut input);
+            }
+            // Not fed back: every cycle is a new problem and replans.
+            for _ in 0..5 {
+                codes.push(generator.update(problem, &mut output));
             }
             // Replan every cycle: the target moves and the state is fed back.
             for _ in 0..15 {

@@ -56,7 +56,13 @@ impl InvalidInputError {
 }
 
 /// An `InvalidInputError` with `message` and the attributes `field`, `dof` and `value`.
-pub fn invalid_input(py: Python<'_>, message: String, field: Option<&str>, dof: Option<usize>, value: Option<f64>) -> PyErr {
+pub fn invalid_input(
+    py: Python<'_>,
+    message: String,
+    field: Option<&str>,
+    dof: Option<usize>,
+    value: Option<f64>,
+) -> PyErr {
     let err = InvalidInputError::new_err(message);
     let instance = err.value(py);
     // Setting attributes on a fresh exception instance cannot fail short of memory exhaustion;

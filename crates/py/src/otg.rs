@@ -35,11 +35,9 @@ fn check_len(py: Python<'_>, field: &str, n: usize, dofs: Option<usize>) -> PyRe
         )),
         Some(d) => Ok(d),
         None if n == 0 => Err(invalid(py, field, format!("{field} is empty: at least one DoF is needed"))),
-        None if n > MAX_DOFS => Err(invalid(
-            py,
-            field,
-            format!("{field} has {n} entries; at most {MAX_DOFS} DoFs are supported"),
-        )),
+        None if n > MAX_DOFS => {
+            Err(invalid(py, field, format!("{field} has {n} entries; at most {MAX_DOFS} DoFs are supported")))
+        }
         None => Ok(n),
     }
 }
@@ -72,16 +70,23 @@ fn read_reals(
             return Ok((out, d));
         }
     }
-    let items = obj.cast::<PyList>().map(|l| l.as_sequence().clone()).or_else(|_| {
-        obj.cast::<PyTuple>().map(|t| t.as_sequence().clone())
-    });
+    let items = obj
+        .cast::<PyList>()
+        .map(|l| l.as_sequence().clone())
+        .or_else(|_| obj.cast::<PyTuple>().map(|t| t.as_sequence().clone()));
     if let Ok(seq) = items {
         let n = check_len(py, field, seq.len()?, dofs)?;
         for (i, o) in out.iter_mut().enumerate().take(n) {
             let item = seq.get_item(i)?;
-            *o = item
-                .extract::<f64>()
-                .map_err(|_| invalid_input(py, format!("{field}[{i}] = {item} is not a number"), Some(field), Some(i), None))?;
+            *o = item.extract::<f64>().map_err(|_| {
+                invalid_input(
+                    py,
+                    format!("{field}[{i}] = {item} is not a number"),
+                    Some(field),
+                    Some(i),
+                    None,
+                )
+            })?;
         }
         return Ok((out, n));
     }
@@ -98,7 +103,12 @@ fn read_reals(
 }
 
 /// The per-DoF `enabled` flags.
-fn read_bools(py: Python<'_>, field: &'static str, obj: &Bound<'_, PyAny>, dofs: usize) -> PyResult<[bool; MAX_DOFS]> {
+fn read_bools(
+    py: Python<'_>,
+    field: &'static str,
+    obj: &Bound<'_, PyAny>,
+    dofs: usize,
+) -> PyResult<[bool; MAX_DOFS]> {
     let mut out = [true; MAX_DOFS];
     if let Ok(b) = obj.extract::<bool>() {
         out[..dofs].fill(b);
@@ -117,8 +127,7 @@ fn read_bools(py: Python<'_>, field: &'static str, obj: &Bound<'_, PyAny>, dofs:
 }
 
 fn read_scalar(py: Python<'_>, field: &'static str, obj: &Bound<'_, PyAny>) -> PyResult<f64> {
-    obj.extract::<f64>()
-        .map_err(|_| invalid(py, field, format!("{field} = {obj} is not a number")))
+    obj.extract::<f64>().map_err(|_| invalid(py, field, format!("{field} = {obj} is not a number")))
 }
 
 fn parse_control_interface(py: Python<'_>, s: &str) -> PyResult<ControlInterface> {
@@ -222,7 +231,13 @@ impl Options {
 }
 
 /// The checks that `lissom_otg::validate` cannot make because they are about what was given.
-fn check_given(py: Python<'_>, input: &Input, cycle_s: Option<f64>, target_given: bool, vmax_given: bool) -> PyResult<()> {
+fn check_given(
+    py: Python<'_>,
+    input: &Input,
+    cycle_s: Option<f64>,
+    target_given: bool,
+    vmax_given: bool,
+) -> PyResult<()> {
     if input.duration_discretization == DurationDiscretization::Discrete && cycle_s.is_none() {
         return Err(invalid(
             py,
@@ -251,6 +266,23 @@ fn check_given(py: Python<'_>, input: &Input, cycle_s: Option<f64>, target_given
 
 // ---------------------------------------------------------------------------------------------
 // Problem
+
+/// A float as Python source, exact (shortest round-trip form): `1.5`, `float('nan')`.
+fn python_float(x: Real) -> String {
+    if x.is_nan() {
+        "float('nan')".to_owned()
+    } else if x.is_infinite() {
+        format!("float('{}inf')", if x < 0.0 { "-" } else { "" })
+    } else {
+        format!("{x:?}")
+    }
+}
+
+/// `[1.5, -0.25]`: a list of floats as Python source.
+fn python_floats(values: &[Real]) -> String {
+    let items: Vec<String> = values.iter().map(|&x| python_float(x)).collect();
+    format!("[{}]", items.join(", "))
+}
 
 /// One planning problem: current state, target state, limits and options.
 ///
@@ -281,7 +313,12 @@ impl PyProblem {
         PyArray1::from_slice(py, &values[..self.dofs()])
     }
 
-    fn read(&self, py: Python<'_>, field: &'static str, value: &Bound<'_, PyAny>) -> PyResult<[Real; MAX_DOFS]> {
+    fn read(
+        &self,
+        py: Python<'_>,
+        field: &'static str,
+        value: &Bound<'_, PyAny>,
+    ) -> PyResult<[Real; MAX_DOFS]> {
         Ok(read_reals(py, field, value, Some(self.dofs()))?.0)
     }
 }
@@ -332,7 +369,8 @@ impl PyProblem {
     ) -> PyResult<Self> {
         let (p0, n) = read_reals(py, "current_position", current_position, None)?;
         let mut input = Input::new(n);
-        let options = Options::parse(py, control_interface, synchronization, duration_discretization, cycle_s)?;
+        let options =
+            Options::parse(py, control_interface, synchronization, duration_discretization, cycle_s)?;
         options.apply(&mut input);
         input.current_position = p0;
         let d = Some(n);
@@ -350,13 +388,15 @@ impl PyProblem {
         input.max_velocity = opt("max_velocity", max_velocity, UNBOUNDED_VELOCITY)?;
         input.max_acceleration = read_reals(py, "max_acceleration", max_acceleration, d)?.0;
         input.max_jerk = read_reals(py, "max_jerk", max_jerk, d)?.0;
-        input.min_velocity = min_velocity.map(|v| read_reals(py, "min_velocity", v, d)).transpose()?.map(|x| x.0);
+        input.min_velocity =
+            min_velocity.map(|v| read_reals(py, "min_velocity", v, d)).transpose()?.map(|x| x.0);
         input.min_acceleration =
             min_acceleration.map(|v| read_reals(py, "min_acceleration", v, d)).transpose()?.map(|x| x.0);
         if let Some(e) = enabled {
             input.enabled = read_bools(py, "enabled", e, n)?;
         }
-        input.minimum_duration_s = minimum_duration_s.map(|m| read_scalar(py, "minimum_duration_s", m)).transpose()?;
+        input.minimum_duration_s =
+            minimum_duration_s.map(|m| read_scalar(py, "minimum_duration_s", m)).transpose()?;
         let problem = Self {
             input,
             cycle_s: options.cycle_s,
@@ -552,23 +592,42 @@ impl PyProblem {
     }
     #[setter]
     fn set_minimum_duration_s(&mut self, py: Python<'_>, value: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
-        self.input.minimum_duration_s = value.map(|v| read_scalar(py, "minimum_duration_s", v)).transpose()?;
+        self.input.minimum_duration_s =
+            value.map(|v| read_scalar(py, "minimum_duration_s", v)).transpose()?;
         Ok(())
     }
 
+    /// Every field, as Python source that rebuilds the problem (for bug reports).
     fn __repr__(&self) -> String {
         let i = &self.input;
         let n = i.dofs;
+        let list = |x: &[Real; MAX_DOFS]| python_floats(&x[..n]);
+        let optional = |x: &Option<[Real; MAX_DOFS]>| x.as_ref().map_or("None".to_owned(), list);
+        let scalar = |x: Option<f64>| x.map_or("None".to_owned(), python_float);
+        let enabled: Vec<&str> = i.enabled[..n].iter().map(|&e| if e { "True" } else { "False" }).collect();
         format!(
-            "Problem(dofs={n}, current_position={:?}, target_position={:?}, control_interface={:?}, \
-             synchronization={:?}, duration_discretization={:?}, cycle_s={:?}, minimum_duration_s={:?})",
-            &i.current_position[..n],
-            &i.target_position[..n],
+            "Problem(current_position={}, current_velocity={}, current_acceleration={}, \
+             target_position={}, target_velocity={}, target_acceleration={}, max_velocity={}, \
+             max_acceleration={}, max_jerk={}, min_velocity={}, min_acceleration={}, enabled=[{}], \
+             control_interface={:?}, synchronization={:?}, duration_discretization={:?}, \
+             cycle_s={}, minimum_duration_s={})",
+            list(&i.current_position),
+            list(&i.current_velocity),
+            list(&i.current_acceleration),
+            list(&i.target_position),
+            list(&i.target_velocity),
+            list(&i.target_acceleration),
+            list(&i.max_velocity),
+            list(&i.max_acceleration),
+            list(&i.max_jerk),
+            optional(&i.min_velocity),
+            optional(&i.min_acceleration),
+            enabled.join(", "),
             control_interface_name(i.control_interface),
             synchronization_name(i.synchronization),
             discretization_name(i.duration_discretization),
-            self.cycle_s,
-            i.minimum_duration_s,
+            scalar(self.cycle_s),
+            scalar(i.minimum_duration_s),
         )
     }
 }
@@ -589,6 +648,7 @@ type States4<'py> = (
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
 );
+type Pair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 type Samples<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
 type Samples4<'py> = (
     Bound<'py, PyArray2<f64>>,
@@ -600,7 +660,13 @@ type Samples4<'py> = (
 impl PyTrajectory {
     fn state_at(&self, py: Python<'_>, t_s: f64) -> PyResult<[[Real; MAX_DOFS]; 4]> {
         if !t_s.is_finite() {
-            return Err(invalid_input(py, format!("t_s = {t_s} is not finite"), Some("t_s"), None, Some(t_s)));
+            return Err(invalid_input(
+                py,
+                format!("t_s = {t_s} is not finite"),
+                Some("t_s"),
+                None,
+                Some(t_s),
+            ));
         }
         let mut s = [[0.0; MAX_DOFS]; 4];
         let [p, v, a, j] = &mut s;
@@ -730,11 +796,7 @@ impl PyTrajectory {
     }
 
     /// The constant-jerk segments of DoF `dof`: `(durations_s, jerks)`, each of shape (k,).
-    fn segments<'py>(
-        &self,
-        py: Python<'py>,
-        dof: usize,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    fn segments<'py>(&self, py: Python<'py>, dof: usize) -> PyResult<Pair<'py>> {
         let profile = self.inner.profile(self.check_dof(py, dof)?);
         let (t, j): (Vec<f64>, Vec<f64>) = (0..profile.len()).map(|k| profile.segment(k)).unzip();
         Ok((t.into_pyarray(py), j.into_pyarray(py)))
@@ -746,11 +808,9 @@ impl PyTrajectory {
         let profile = self.inner.profile(self.check_dof(py, dof)?);
         let k = profile.len();
         let mut s = [vec![0.0; k + 1], vec![0.0; k + 1], vec![0.0; k + 1]];
-        for i in 0..=k {
-            let (p, v, a) = profile.knot(i);
-            s[0][i] = p;
-            s[1][i] = v;
-            s[2][i] = a;
+        let [p, v, a] = &mut s;
+        for (i, ((p, v), a)) in p.iter_mut().zip(v.iter_mut()).zip(a.iter_mut()).enumerate() {
+            (*p, *v, *a) = profile.knot(i);
         }
         let [p, v, a] = s;
         Ok((p.into_pyarray(py), v.into_pyarray(py), a.into_pyarray(py)))
@@ -793,16 +853,22 @@ impl Column<'_> {
     }
 }
 
-fn column<'a>(py: Python<'_>, field: &str, view: ArrayViewD<'a, f64>, n: usize, dofs: usize) -> PyResult<Column<'a>> {
+fn column<'a>(
+    py: Python<'_>,
+    field: &str,
+    view: ArrayViewD<'a, f64>,
+    n: usize,
+    dofs: usize,
+) -> PyResult<Column<'a>> {
     let shape = view.shape().to_vec();
     let expected = format!("({n}, {dofs}) or ({dofs},)");
     match view.ndim() {
-        2 if shape == [n, dofs] => {
-            Ok(Column::Rows(view.into_dimensionality::<Ix2>().map_err(|_| shape_error(py, field, &shape, &expected))?))
-        }
-        1 if shape == [dofs] => {
-            Ok(Column::Shared(view.into_dimensionality::<Ix1>().map_err(|_| shape_error(py, field, &shape, &expected))?))
-        }
+        2 if shape == [n, dofs] => Ok(Column::Rows(
+            view.into_dimensionality::<Ix2>().map_err(|_| shape_error(py, field, &shape, &expected))?,
+        )),
+        1 if shape == [dofs] => Ok(Column::Shared(
+            view.into_dimensionality::<Ix1>().map_err(|_| shape_error(py, field, &shape, &expected))?,
+        )),
         _ => Err(shape_error(py, field, &shape, &expected)),
     }
 }
@@ -817,13 +883,20 @@ fn column_of<'a>(
     array.as_ref().map(|a| column(py, field, a.as_array(), n, dofs)).transpose()
 }
 
+fn required_array<'py>(
+    py: Python<'py>,
+    field: &str,
+    obj: &Bound<'py, PyAny>,
+) -> PyResult<PyArrayLikeDyn<'py, f64, AllowTypeChange>> {
+    obj.extract().map_err(|e| invalid(py, field, format!("{field} must be an array of numbers: {e}")))
+}
+
 fn batch_array<'py>(
     py: Python<'py>,
     field: &str,
     obj: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Option<PyArrayLikeDyn<'py, f64, AllowTypeChange>>> {
-    obj.map(|o| o.extract().map_err(|e| invalid(py, field, format!("{field} must be an array of numbers: {e}"))))
-        .transpose()
+    obj.map(|o| required_array(py, field, o)).transpose()
 }
 
 /// Everything a batch worker reads: one column per field, shared options.
@@ -956,11 +1029,10 @@ fn plan_batch<'py>(
     trajectories: bool,
 ) -> PyResult<Bound<'py, PyTuple>> {
     let options = Options::parse(py, control_interface, synchronization, duration_discretization, cycle_s)?;
-    let cp = batch_array(py, "current_position", Some(current_position))?;
-    let (n, dofs) = match cp.as_ref().map(|a| a.as_array()) {
-        Some(v) if v.ndim() == 2 => (v.shape()[0], v.shape()[1]),
-        Some(v) => return Err(shape_error(py, "current_position", v.shape(), "(n, dofs)")),
-        None => (0, 0),
+    let cp = required_array(py, "current_position", current_position)?;
+    let (n, dofs) = match cp.as_array() {
+        v if v.ndim() == 2 => (v.shape()[0], v.shape()[1]),
+        v => return Err(shape_error(py, "current_position", v.shape(), "(n, dofs)")),
     };
     check_len(py, "current_position", dofs, None)?;
     let mut template = Input::new(dofs);
@@ -976,12 +1048,15 @@ fn plan_batch<'py>(
     let tv = batch_array(py, "target_velocity", target_velocity)?;
     let ta = batch_array(py, "target_acceleration", target_acceleration)?;
     let vmax = batch_array(py, "max_velocity", max_velocity)?;
-    let amax = batch_array(py, "max_acceleration", Some(max_acceleration))?;
-    let jmax = batch_array(py, "max_jerk", Some(max_jerk))?;
+    let amax = required_array(py, "max_acceleration", max_acceleration)?;
+    let jmax = required_array(py, "max_jerk", max_jerk)?;
     let vmin = batch_array(py, "min_velocity", min_velocity)?;
     let amin = batch_array(py, "min_acceleration", min_acceleration)?;
     let en: Option<PyArrayLikeDyn<'py, bool, AllowTypeChange>> = enabled
-        .map(|o| o.extract().map_err(|e| invalid(py, "enabled", format!("enabled must be an array of booleans: {e}"))))
+        .map(|o| {
+            o.extract()
+                .map_err(|e| invalid(py, "enabled", format!("enabled must be an array of booleans: {e}")))
+        })
         .transpose()?;
     let md = batch_array(py, "minimum_duration_s", minimum_duration_s)?;
 
@@ -1006,15 +1081,15 @@ fn plan_batch<'py>(
     };
     let batch = Batch {
         template,
-        current_position: col("current_position", &cp)?.ok_or_else(|| invalid(py, "current_position", "current_position is required".into()))?,
+        current_position: column(py, "current_position", cp.as_array(), n, dofs)?,
         current_velocity: col("current_velocity", &cv)?,
         current_acceleration: col("current_acceleration", &ca)?,
         target_position: col("target_position", &tp)?,
         target_velocity: col("target_velocity", &tv)?,
         target_acceleration: col("target_acceleration", &ta)?,
         max_velocity: col("max_velocity", &vmax)?,
-        max_acceleration: col("max_acceleration", &amax)?.ok_or_else(|| invalid(py, "max_acceleration", "max_acceleration is required".into()))?,
-        max_jerk: col("max_jerk", &jmax)?.ok_or_else(|| invalid(py, "max_jerk", "max_jerk is required".into()))?,
+        max_acceleration: column(py, "max_acceleration", amax.as_array(), n, dofs)?,
+        max_jerk: column(py, "max_jerk", jmax.as_array(), n, dofs)?,
         min_velocity: col("min_velocity", &vmin)?,
         min_acceleration: col("min_acceleration", &amin)?,
         enabled: enabled_column,
@@ -1153,13 +1228,16 @@ impl PyUpdateResult {
             self.time_s,
             if self.new_calculation { "True" } else { "False" },
             &self.state[0][..self.dofs]
-        )    }
+        )
+    }
 }
 
-/// The online loop: call `update(problem)` once per control cycle.
+/// The online loop: call `update(problem)` once per control cycle, then
+/// `result.pass_to_input(problem)` to feed the commanded state back.
 ///
-/// It replans in the same call whenever the problem differs from the one it last planned for,
-/// and otherwise samples the stored trajectory one cycle further.
+/// The generator keeps the problem it planned for, advanced to the state it last commanded.
+/// A fed-back problem therefore matches and the cycle only samples the stored trajectory; any
+/// other change (a new target, a measured state, new limits) replans in the same call.
 #[pyclass(module = "lissom._native", name = "Generator")]
 pub struct PyGenerator {
     inner: Generator,
@@ -1172,10 +1250,16 @@ pub struct PyGenerator {
 impl PyGenerator {
     #[new]
     #[pyo3(signature = (*, dofs = None, cycle_s = None))]
-    fn new(py: Python<'_>, dofs: Option<&Bound<'_, PyAny>>, cycle_s: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+    fn new(
+        py: Python<'_>,
+        dofs: Option<&Bound<'_, PyAny>>,
+        cycle_s: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
         let dofs: i64 = match dofs {
             None => DEFAULT_DOFS,
-            Some(d) => d.extract().map_err(|_| invalid(py, "dofs", format!("dofs = {d} is not an integer")))?,
+            Some(d) => {
+                d.extract().map_err(|_| invalid(py, "dofs", format!("dofs = {d} is not an integer")))?
+            }
         };
         let cycle_s = cycle_s.map(|c| read_scalar(py, "cycle_s", c)).transpose()?.unwrap_or(DEFAULT_CYCLE_S);
         let n = usize::try_from(dofs).unwrap_or(0);
@@ -1213,7 +1297,8 @@ impl PyGenerator {
         self.last_code = NO_UPDATE;
     }
 
-    /// One control cycle: replan if `problem` changed, advance one cycle, return the new state.
+    /// One control cycle: replan if `problem` differs from the stored (advanced) one, advance one
+    /// cycle, return the new state.
     ///
     /// Raises `InvalidInputError` for invalid input. Planning failures are returned as a
     /// negative `code` (the new state is then NaN).
@@ -1235,7 +1320,13 @@ impl PyGenerator {
         } else {
             [[Real::NAN; MAX_DOFS]; 4]
         };
-        Ok(PyUpdateResult { code: code as i32, time_s: o.time_s, new_calculation: o.new_calculation, dofs: n, state })
+        Ok(PyUpdateResult {
+            code: code as i32,
+            time_s: o.time_s,
+            new_calculation: o.new_calculation,
+            dofs: n,
+            state,
+        })
     }
 
     /// Copy the last update's new state into `problem`'s current state.

@@ -4,8 +4,8 @@
 //! Arrays come in as anything numpy converts to float64; shapes and finiteness are checked
 //! here and reported as `InvalidInputError` naming the argument.
 use lissom_kinematics::{
-    from_urdf, iiwa7, lwr4, to_mjcf, to_urdf, IkConfig, IkError as RustIkError, InputError, Jacobian, ModelError,
-    Pose, PositionIk, RobotModel, VelocityIk, VelocityIkConfig, VelocityIkReport, MAX_DOFS,
+    from_urdf, iiwa7, lwr4, to_mjcf, to_urdf, IkConfig, IkError as RustIkError, InputError, Jacobian,
+    ModelError, Pose, PositionIk, RobotModel, VelocityIk, VelocityIkConfig, VelocityIkReport, MAX_DOFS,
 };
 use nalgebra::{Matrix3, Rotation3, Translation3, Vector6};
 use numpy::ndarray::{Array1, Array2, Array3};
@@ -45,7 +45,9 @@ fn model_error(py: Python<'_>, e: &ModelError) -> PyErr {
 fn ik_error(py: Python<'_>, e: &RustIkError) -> PyErr {
     let (kind, iterations, position, rotation) = match *e {
         RustIkError::Input(ref inner) => return input_error(py, inner),
-        RustIkError::Unreachable { distance_m, reach_m } => ("unreachable", 0, distance_m - reach_m, f64::NAN),
+        RustIkError::Unreachable { distance_m, reach_m } => {
+            ("unreachable", 0, distance_m - reach_m, f64::NAN)
+        }
         RustIkError::Stalled { iterations, position_error_m, rotation_error_rad } => {
             ("stalled", iterations, position_error_m, rotation_error_rad)
         }
@@ -67,17 +69,32 @@ fn ik_error(py: Python<'_>, e: &RustIkError) -> PyErr {
 
 /// A float64 view of `obj` with exactly `shape`, every entry finite, copied to `out`
 /// (row-major).
-fn read_array(py: Python<'_>, field: &'static str, obj: &Bound<'_, PyAny>, shape: &[usize], out: &mut [f64]) -> PyResult<()> {
-    let array: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj
-        .extract()
-        .map_err(|e| invalid(py, field, format!("{field} must be an array of numbers: {e}")))?;
+fn read_array(
+    py: Python<'_>,
+    field: &'static str,
+    obj: &Bound<'_, PyAny>,
+    shape: &[usize],
+    out: &mut [f64],
+) -> PyResult<()> {
+    let array: PyArrayLikeDyn<'_, f64, AllowTypeChange> =
+        obj.extract().map_err(|e| invalid(py, field, format!("{field} must be an array of numbers: {e}")))?;
     let view = array.as_array();
     if view.shape() != shape {
-        return Err(invalid(py, field, format!("{field} must have shape {shape:?}, got shape {:?}", view.shape())));
+        return Err(invalid(
+            py,
+            field,
+            format!("{field} must have shape {shape:?}, got shape {:?}", view.shape()),
+        ));
     }
     for (i, (o, &x)) in out.iter_mut().zip(view.iter()).enumerate() {
         if !x.is_finite() {
-            return Err(invalid_input(py, format!("{field}[{i}] = {x} is not finite"), Some(field), Some(i), Some(x)));
+            return Err(invalid_input(
+                py,
+                format!("{field}[{i}] = {x} is not finite"),
+                Some(field),
+                Some(i),
+                Some(x),
+            ));
         }
         *o = x;
     }
@@ -136,7 +153,12 @@ impl PyRobotModel {
         }
     }
 
-    fn read_q(&self, py: Python<'_>, field: &'static str, obj: &Bound<'_, PyAny>) -> PyResult<[f64; MAX_DOFS]> {
+    fn read_q(
+        &self,
+        py: Python<'_>,
+        field: &'static str,
+        obj: &Bound<'_, PyAny>,
+    ) -> PyResult<[f64; MAX_DOFS]> {
         let mut q = [0.0; MAX_DOFS];
         read_array(py, field, obj, &[self.model.dofs()], &mut q[..self.model.dofs()])?;
         Ok(q)
@@ -229,7 +251,11 @@ impl PyRobotModel {
     }
 
     /// `base_from_link` for links 0..=dofs, then `base_from_flange`: shape (dofs + 2, 4, 4).
-    fn link_poses<'py>(&mut self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+    fn link_poses<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray3<f64>>> {
         let q = self.read_q(py, "q", q)?;
         let n = self.model.dofs();
         let flange = self.model.link_poses(&q[..n], &mut self.links).map_err(|e| input_error(py, &e))?;
@@ -240,7 +266,11 @@ impl PyRobotModel {
 
     /// Geometric Jacobian (6, dofs): linear velocity of the flange origin, then angular
     /// velocity, both in the base frame.
-    fn jacobian<'py>(&mut self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn jacobian<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let q = self.read_q(py, "q", q)?;
         let n = self.model.dofs();
         self.model.jacobian(&q[..n], &mut self.jacobian).map_err(|e| input_error(py, &e))?;
@@ -282,15 +312,26 @@ impl PyRobotModel {
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, usize, f64, f64)> {
         let target = read_pose(py, "base_from_target", base_from_target)?;
         let seed = self.read_q(py, "q_seed", q_seed)?;
-        for (field, value) in [("position_tolerance_m", position_tolerance_m), ("rotation_tolerance_rad", rotation_tolerance_rad)] {
+        for (field, value) in [
+            ("position_tolerance_m", position_tolerance_m),
+            ("rotation_tolerance_rad", rotation_tolerance_rad),
+        ] {
             if !(value.is_finite() && value > 0.0) {
-                return Err(invalid_input(py, format!("{field} = {value} must be > 0"), Some(field), None, Some(value)));
+                return Err(invalid_input(
+                    py,
+                    format!("{field} = {value} must be > 0"),
+                    Some(field),
+                    None,
+                    Some(value),
+                ));
             }
         }
-        self.ik.config = IkConfig { position_tolerance_m, rotation_tolerance_rad, max_iterations, ..IkConfig::default() };
+        self.ik.config =
+            IkConfig { position_tolerance_m, rotation_tolerance_rad, max_iterations, ..IkConfig::default() };
         let n = self.model.dofs();
         let mut q = [0.0; MAX_DOFS];
-        let report = self.ik.solve(&self.model, &target, &seed[..n], &mut q[..n]).map_err(|e| ik_error(py, &e))?;
+        let report =
+            self.ik.solve(&self.model, &target, &seed[..n], &mut q[..n]).map_err(|e| ik_error(py, &e))?;
         Ok((
             Array1::from_iter(q[..n].iter().copied()).into_pyarray(py),
             report.iterations,
@@ -314,10 +355,13 @@ impl PyRobotModel {
         let n = self.model.dofs();
         let q = self.read_q(py, "q", q)?;
         let twist = read_vector6(py, "twist", twist)?;
-        self.vik.config = VelocityIkConfig { singular_value_threshold, damping_max, joint_centering_gain_per_s };
+        self.vik.config =
+            VelocityIkConfig { singular_value_threshold, damping_max, joint_centering_gain_per_s };
         let mut qdot = [0.0; MAX_DOFS];
-        let report =
-            self.vik.joint_velocity(&self.model, &q[..n], &twist, &mut qdot[..n]).map_err(|e| input_error(py, &e))?;
+        let report = self
+            .vik
+            .joint_velocity(&self.model, &q[..n], &twist, &mut qdot[..n])
+            .map_err(|e| input_error(py, &e))?;
         Ok((Array1::from_iter(qdot[..n].iter().copied()).into_pyarray(py), report_dict(py, &report)?))
     }
 
@@ -336,7 +380,8 @@ impl PyRobotModel {
         let q = self.read_q(py, "q", q)?;
         let qdot = self.read_q(py, "qdot", qdot)?;
         let acceleration = read_vector6(py, "acceleration", acceleration)?;
-        self.vik.config = VelocityIkConfig { singular_value_threshold, damping_max, joint_centering_gain_per_s: 0.0 };
+        self.vik.config =
+            VelocityIkConfig { singular_value_threshold, damping_max, joint_centering_gain_per_s: 0.0 };
         let mut qddot = [0.0; MAX_DOFS];
         let report = self
             .vik

@@ -1,0 +1,390 @@
+//! One Cartesian plan: six coordinates relative to the target's predicted motion, planned by
+//! the per-DoF OTG toward relative rest.
+//!
+//! Coordinates `x = [position (m); phi (rad)]`, anchored at the current orientation (so the
+//! current `phi` is 0 and its rates equal the current angular velocity and acceleration exactly,
+//! `J_l(0) = I`, `Jd(0, .) = 0`). The target is predicted with constant acceleration in these
+//! coordinates, `x_t(t) = x_t + v_t t + a_t t^2 / 2`, and the OTG plans the error
+//! `e = x - x_t(t)` from its current value to `e = de = dde = 0`. Then
+//!
+//! * when `e` reaches rest the tool moves exactly as the prediction, which for a target at
+//!   constant linear velocity (or rotating at a constant rate about a fixed axis) is the
+//!   target's true motion: the lag goes to zero in finite time, instead of the lasting lag of a
+//!   servo that treats the target as at rest each cycle;
+//! * a limit `|x'| <= l` on the absolute rate becomes the shifted box
+//!   `-l - v_t(t) <= e' <= l - v_t(t)` on the relative one. The target's acceleration is
+//!   constant so the acceleration box shift is exact; its velocity changes by `a_t t`, so the
+//!   velocity box is shifted by the extreme of `v_t(t)` over the horizon the plan is used for
+//!   (one cycle online: exact there; zero offline: the bound on `|v|` can then be exceeded by
+//!   `|a_t| t`, as the target itself does).
+//!
+//! The per-axis boxes come from the norm limits by `allocation.rs`; the angular acceleration and
+//! jerk budgets leave room for the excess terms of `rotation_rates.rs`.
+use crate::allocation::{demand_weights, water_fill, SLIVER};
+
+/// Largest share of a limit the target's own velocity or acceleration may take: the rest is
+/// the room the tool needs to catch up with it.
+pub const TARGET_SHARE: Real = 0.98;
+
+/// When the target does not fit its box (online), it is clipped to leave this share of the limit
+/// to catch up with.
+const MIN_ROOM_SHARE: Real = 0.05;
+
+use crate::anchor::target_rotation_vector;
+use crate::error::{validate_limits, validate_state, CURRENT, TARGET};
+use crate::rotation_rates::{
+    acceleration_excess_coefficient, angular_from_rates, jerk_excess_coefficients, rates_from_angular,
+};
+use crate::{CartesianError, CartesianLimits, CartesianState, Real, Rotation, Vec3, Vec6};
+use lissom_frames::so3;
+use lissom_otg::{Input, Synchronization, Trajectory};
+use nalgebra::{Translation3, Unit};
+
+/// A planned Cartesian trajectory: sample it with [`CartesianTrajectory::at`].
+#[derive(Clone, Copy, Debug)]
+pub struct CartesianTrajectory {
+    base_from_anchor: Rotation,
+    relative: Trajectory,
+    target_position: [Real; 6],
+    target_velocity: [Real; 6],
+    target_acceleration: [Real; 6],
+    target_limited: bool,
+}
+
+impl Default for CartesianTrajectory {
+    fn default() -> Self {
+        Self {
+            base_from_anchor: Rotation::identity(),
+            relative: Trajectory::new(),
+            target_position: [0.0; 6],
+            target_velocity: [0.0; 6],
+            target_acceleration: [0.0; 6],
+            target_limited: false,
+        }
+    }
+}
+
+impl CartesianTrajectory {
+    /// Time at which the tool reaches the target's predicted motion [s]. From then on it moves
+    /// with that prediction (at rest for a target at rest).
+    pub fn duration_s(&self) -> Real {
+        self.relative.duration_s()
+    }
+
+    /// Whether the target's velocity or acceleration had to be clipped to fit the limits next
+    /// to the current state (online only; the tool then converges over several cycles).
+    pub fn target_limited(&self) -> bool {
+        self.target_limited
+    }
+
+    /// The target rotation vector of this plan (base-frame axes, from the anchor) [rad].
+    pub fn target_rotation_vector(&self) -> Vec3 {
+        Vec3::new(self.target_position[3], self.target_position[4], self.target_position[5])
+    }
+
+    /// Pose, twist and acceleration at `t_s` (clamped to >= 0) after the plan's start.
+    pub fn at(&self, t_s: Real) -> CartesianState {
+        let t = t_s.max(0.0);
+        let (mut e, mut ed, mut edd, mut jerk) = ([0.0; 6], [0.0; 6], [0.0; 6], [0.0; 6]);
+        self.relative.at(t, &mut e, &mut ed, &mut edd, &mut jerk);
+        let (mut x, mut xd, mut xdd) = ([0.0; 6], [0.0; 6], [0.0; 6]);
+        for i in 0..6 {
+            let (p, v, a) = (self.target_position[i], self.target_velocity[i], self.target_acceleration[i]);
+            x[i] = p + t * (v + 0.5 * a * t) + e[i];
+            xd[i] = v + a * t + ed[i];
+            xdd[i] = a + edd[i];
+        }
+        let phi = Vec3::new(x[3], x[4], x[5]);
+        let (w, alpha) =
+            angular_from_rates(&phi, &Vec3::new(xd[3], xd[4], xd[5]), &Vec3::new(xdd[3], xdd[4], xdd[5]));
+        let rotation = so3::exp(&phi) * self.base_from_anchor;
+        CartesianState {
+            base_from_tool: crate::Pose::from_parts(Translation3::new(x[0], x[1], x[2]), rotation),
+            twist_in_base: Vec6::new(xd[0], xd[1], xd[2], w.x, w.y, w.z),
+            acceleration_in_base: Vec6::new(xdd[0], xdd[1], xdd[2], alpha.x, alpha.y, alpha.z),
+        }
+    }
+}
+
+/// How a plan is used.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Options {
+    /// How long the plan is followed before the next replan [s]: the velocity box covers the
+    /// target's velocity over it, and the angular budgets the chart's excess terms over it.
+    /// 0 for an offline plan.
+    pub horizon_s: Real,
+    /// Online: the box always contains the current state (never leave the limits) and a target
+    /// that does not fit next to it is clipped. Offline: a target outside the limits is an error.
+    pub prefer_current: bool,
+}
+
+/// The acceleration and jerk budgets for the rotation-vector rates: the angular limits minus
+/// the excess of `rotation_rates.rs` at angles up to `theta_max_rad`.
+fn angular_budgets(
+    limits: &CartesianLimits,
+    theta_max_rad: Real,
+) -> Result<(Real, Real, Real), CartesianError> {
+    let w_max = limits.max_angular_velocity_rad_s;
+    let jerk = limits.max_angular_jerk_rad_s3;
+    let inconsistent = CartesianError::AngularLimitsInconsistent { velocity: w_max, jerk };
+    let mut accel = limits.max_angular_acceleration_rad_s2
+        - acceleration_excess_coefficient(theta_max_rad) * w_max * w_max;
+    let (k_va, k_vvv) = jerk_excess_coefficients(theta_max_rad);
+    // Keep at least a quarter of the jerk for the rotation-vector profile itself; if turning
+    // at full speed and acceleration would take more, lower the acceleration budget.
+    let cubic = k_vvv * w_max * w_max * w_max;
+    accel = accel.min((0.75 * jerk - cubic) / (k_va * w_max));
+    if accel.is_nan() || accel <= 0.0 {
+        return Err(inconsistent);
+    }
+    let jerk_budget = jerk - k_va * w_max * accel - cubic;
+    if jerk_budget.is_nan() || jerk_budget <= 0.0 {
+        return Err(inconsistent);
+    }
+    Ok((w_max, accel, jerk_budget))
+}
+
+/// Per-axis limits of one group (linear or angular) for velocity, acceleration and jerk.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct AxisBoxes {
+    velocity: [Real; 3],
+    acceleration: [Real; 3],
+    jerk: [Real; 3],
+}
+
+impl AxisBoxes {
+    /// The cube inside the ball: `limit / sqrt(3)` per axis.
+    fn isotropic(v_max: Real, a_max: Real, j_max: Real) -> Self {
+        let k = 1.0 / (3.0 as Real).sqrt();
+        Self { velocity: [v_max * k; 3], acceleration: [a_max * k; 3], jerk: [j_max * k; 3] }
+    }
+}
+
+/// Offline boxes shaped by the demand (`allocation.rs`): holding the current state and the
+/// target with room to spare if possible, else the target alone (its velocity and acceleration
+/// are at most TARGET_SHARE of the limits, so that always fits; the OTG then brakes the current
+/// state into the box).
+#[allow(clippy::too_many_arguments)]
+fn shaped_boxes(
+    weights: &[Real; 3],
+    v0: &[Real; 6],
+    a0: &[Real; 6],
+    vt: &[Real; 6],
+    at: &[Real; 6],
+    o: usize,
+    h: Real,
+    (v_max, a_max, j_max): (Real, Real, Real),
+) -> Option<AxisBoxes> {
+    let jerk = with_floor(water_fill(&[0.0; 3], weights, j_max).unwrap_or([j_max; 3]), j_max);
+    // Velocity: the target's over the horizon, and the current one plus what it gains while
+    // its acceleration is ramped to zero at the jerk limit.
+    let (mut vt_reach, mut v0_reach, mut at_abs, mut a0_abs) = ([0.0; 3], [0.0; 3], [0.0; 3], [0.0; 3]);
+    for i in 0..3 {
+        let d = o + i;
+        vt_reach[i] = vt[d].abs().max((vt[d] + at[d] * h).abs());
+        v0_reach[i] = v0[d].abs().max((v0[d] + a0[d] * a0[d].abs() / (2.0 * jerk[i])).abs());
+        at_abs[i] = at[d].abs();
+        a0_abs[i] = a0[d].abs();
+    }
+    let both = |x: &[Real; 3], y: &[Real; 3]| [x[0].max(y[0]), x[1].max(y[1]), x[2].max(y[2])];
+    let velocity = water_fill(&both(&v0_reach, &vt_reach), weights, v_max)
+        .or_else(|| water_fill(&vt_reach, weights, v_max))?;
+    let acceleration = water_fill(&both(&a0_abs, &at_abs), weights, a_max)
+        .or_else(|| water_fill(&at_abs, weights, a_max))?;
+    Some(AxisBoxes {
+        velocity: with_floor(velocity, v_max),
+        acceleration: with_floor(acceleration, a_max),
+        jerk,
+    })
+}
+
+fn norm3(v: &[Real; 6], o: usize) -> Real {
+    (v[o] * v[o] + v[o + 1] * v[o + 1] + v[o + 2] * v[o + 2]).sqrt()
+}
+
+fn scale3(v: &mut [Real; 6], o: usize, factor: Real) {
+    for x in &mut v[o..o + 3] {
+        *x *= factor;
+    }
+}
+
+fn with_floor(mut l: [Real; 3], budget: Real) -> [Real; 3] {
+    for li in &mut l {
+        *li = li.max(SLIVER * budget);
+    }
+    l
+}
+
+/// Plan from `current` toward `target` into `out`. `previous` is the last target rotation
+/// vector chosen (online), for the half-turn hysteresis of `anchor.rs`.
+pub(crate) fn plan_into(
+    current: &CartesianState,
+    target: &CartesianState,
+    limits: &CartesianLimits,
+    options: &Options,
+    previous: Option<&Vec3>,
+    out: &mut CartesianTrajectory,
+) -> Result<(), CartesianError> {
+    validate_limits(limits)?;
+    validate_state(current, &CURRENT)?;
+    validate_state(target, &TARGET)?;
+    let base_from_anchor = Unit::new_normalize(*current.base_from_tool.rotation.quaternion());
+    let base_from_target = Unit::new_normalize(*target.base_from_tool.rotation.quaternion());
+
+    // Current coordinates: at the anchor, phi = 0 and the rates are w and dw/dt themselves.
+    let (tw, ta) = (&current.twist_in_base, &current.acceleration_in_base);
+    let p0 = current.base_from_tool.translation.vector;
+    let x0 = [p0.x, p0.y, p0.z, 0.0, 0.0, 0.0];
+    let v0 = [tw[0], tw[1], tw[2], tw[3], tw[4], tw[5]];
+    let a0 = [ta[0], ta[1], ta[2], ta[3], ta[4], ta[5]];
+
+    let current_w = Vec3::new(tw[3], tw[4], tw[5]);
+    let phi_t = target_rotation_vector(&base_from_anchor, &base_from_target, previous, &current_w);
+    let (gw, ga) = (&target.twist_in_base, &target.acceleration_in_base);
+    let (phid_t, phidd_t) =
+        rates_from_angular(&phi_t, &Vec3::new(gw[3], gw[4], gw[5]), &Vec3::new(ga[3], ga[4], ga[5]))
+            .ok_or(CartesianError::NotFinite { field: TARGET_ROTATION, index: 0, value: phi_t.norm() })?;
+    let pt = target.base_from_tool.translation.vector;
+    let xt = [pt.x, pt.y, pt.z, phi_t.x, phi_t.y, phi_t.z];
+    let mut vt = [gw[0], gw[1], gw[2], phid_t.x, phid_t.y, phid_t.z];
+    let mut at = [ga[0], ga[1], ga[2], phidd_t.x, phidd_t.y, phidd_t.z];
+
+    let theta_max = limits.max_angular_velocity_rad_s * options.horizon_s;
+    let (w_max, alpha_max, zeta_max) = angular_budgets(limits, theta_max)?;
+    let groups = [
+        (0, limits.max_linear_velocity_m_s, limits.max_linear_acceleration_m_s2, limits.max_linear_jerk_m_s3),
+        (3, w_max, alpha_max, zeta_max),
+    ];
+    let h = options.horizon_s;
+    let mut input = Input::new(6);
+    // Phase: a rest-to-rest move (and any move collinear in the six coordinates) runs every
+    // DoF on one scaled profile, a straight line in position and a fixed rotation axis;
+    // otherwise the OTG falls back to time synchronization (all six arrive together).
+    input.synchronization = Synchronization::Phase;
+    input.cycle_s = if h > 0.0 { h } else { 0.001 };
+    let (mut min_v, mut min_a) = ([0.0; lissom_otg::MAX_DOFS], [0.0; lissom_otg::MAX_DOFS]);
+    let mut limited = false;
+    for (k, &(o, v_max, a_max, j_max)) in groups.iter().enumerate() {
+        // A target moving (or accelerating) at the limit could never be caught up with: keep it
+        // strictly inside (online), or refuse it (offline).
+        for (values, limit, fields) in
+            [(&mut vt, v_max, &VELOCITY_FIELDS), (&mut at, a_max, &ACCELERATION_FIELDS)]
+        {
+            let norm = norm3(values, o);
+            if norm > TARGET_SHARE * limit {
+                if !options.prefer_current {
+                    let limit = TARGET_SHARE * limit;
+                    return Err(CartesianError::TargetOutsideLimits { field: fields[k], norm, limit });
+                }
+                scale3(values, o, TARGET_SHARE * limit / norm);
+                limited = true;
+            }
+        }
+        let (mut dx, mut dv, mut da) = ([0.0; 3], [0.0; 3], [0.0; 3]);
+        for i in 0..3 {
+            dx[i] = xt[o + i] - x0[o + i];
+            dv[i] = vt[o + i] - v0[o + i];
+            da[i] = at[o + i] - a0[o + i];
+        }
+        let weights = demand_weights(&dx, &dv, &da, a_max / j_max + v_max / a_max);
+        // Online: the cube inside the ball, the same every cycle, so that the state the last
+        // cycle produced is always inside this cycle's box (a box reshaped each cycle can leave
+        // the current state outside it, or leave an axis no room to move). Offline: the box
+        // shaped by the demand, time-optimal for straight-line moves under the norm limits.
+        let chosen = if options.prefer_current {
+            AxisBoxes::isotropic(v_max, a_max, j_max)
+        } else {
+            shaped_boxes(&weights, &v0, &a0, &vt, &at, o, h, (v_max, a_max, j_max))
+                .unwrap_or(AxisBoxes::isotropic(v_max, a_max, j_max))
+        };
+        let (lv, la, lj) = (chosen.velocity, chosen.acceleration, chosen.jerk);
+
+        // Whatever part of the target does not fit its box is clipped:
+        // online the tool then follows as closely as the limits allow and converges over
+        // several cycles. Offline the shaped boxes always hold the target.
+        for i in 0..3 {
+            let d = o + i;
+            let reach = vt[d].abs().max((vt[d] + at[d] * h).abs()) + at[d] * at[d] / (2.0 * lj[i]);
+            // Clipped to leave MIN_ROOM_SHARE of the limit to catch up with; every box used
+            // online is at least that wide (shaped ones by construction, the cube by far).
+            let (v_in, a_in) =
+                ((lv[i] - MIN_ROOM_SHARE * v_max).max(0.0), (la[i] - MIN_ROOM_SHARE * a_max).max(0.0));
+            if reach > v_in {
+                vt[d] = vt[d].clamp(-v_in, v_in);
+                at[d] = 0.0;
+                limited = true;
+            }
+            if at[d].abs() > a_in {
+                at[d] = at[d].clamp(-a_in, a_in);
+                limited = true;
+            }
+        }
+
+        for i in 0..3 {
+            let d = o + i;
+            // The target's velocity over the horizon, and on the side it accelerates toward the
+            // velocity the tool gains when it must later ramp that acceleration down at the
+            // jerk limit, so that a state left at the edge of the box with the target's
+            // acceleration can still stop accelerating inside the limit.
+            let (v_lo, v_hi) = {
+                let end = vt[d] + at[d] * h;
+                let ramp = at[d] * at[d] / (2.0 * lj[i]);
+                let (up, down) = if at[d] > 0.0 { (ramp, 0.0) } else { (0.0, ramp) };
+                (vt[d].min(end) - down, vt[d].max(end) + up)
+            };
+            input.current_position[d] = x0[d] - xt[d];
+            input.current_velocity[d] = v0[d] - vt[d];
+            input.current_acceleration[d] = a0[d] - at[d];
+            input.target_position[d] = 0.0;
+            input.target_velocity[d] = 0.0;
+            input.target_acceleration[d] = 0.0;
+            input.max_velocity[d] = (lv[i] - v_hi).max(0.0);
+            min_v[d] = (-lv[i] - v_lo).min(0.0);
+            input.max_acceleration[d] = la[i] - at[d];
+            min_a[d] = -la[i] - at[d];
+            input.max_jerk[d] = lj[i];
+        }
+    }
+    input.min_velocity = Some(min_v);
+    input.min_acceleration = Some(min_a);
+    if let Err(e) = lissom_otg::plan(&input, &mut out.relative) {
+        // A valid problem whose DoFs cannot be synchronized (in practice: catching up with a
+        // target that moves at nearly the limit takes one DoF minutes): plan the DoFs
+        // unsynchronized, each still time-optimal and inside its limits, rather than fail the
+        // cycle. Invalid input stays an error.
+        if matches!(e, lissom_otg::PlanError::InvalidInput(_)) {
+            return Err(e.into());
+        }
+        input.synchronization = Synchronization::None;
+        lissom_otg::plan(&input, &mut out.relative)?;
+    }
+    out.base_from_anchor = base_from_anchor;
+    out.target_position = xt;
+    out.target_velocity = vt;
+    out.target_acceleration = at;
+    out.target_limited = limited;
+    Ok(())
+}
+
+const TARGET_ROTATION: &str = "target.base_from_tool.rotation";
+const VELOCITY_FIELDS: [&str; 2] = ["target.twist_in_base[linear]", "target.twist_in_base[angular]"];
+const ACCELERATION_FIELDS: [&str; 2] =
+    ["target.acceleration_in_base[linear]", "target.acceleration_in_base[angular]"];
+
+/// An offline trajectory from `current` to `target` (which may be moving: it is met at the
+/// returned duration and followed after it by its constant-acceleration prediction).
+///
+/// The linear limits and `|w|` hold exactly over the whole trajectory. `|dw/dt|` and
+/// `|d2w/dt2|` hold up to the excess of `rotation_rates.rs` at the angle turned (none for a
+/// rotation about a fixed axis, such as any rest-to-rest reorientation). A target whose own
+/// velocity or acceleration is above the limits is [`CartesianError::TargetOutsideLimits`].
+pub fn plan(
+    current: &CartesianState,
+    target: &CartesianState,
+    limits: &CartesianLimits,
+) -> Result<CartesianTrajectory, CartesianError> {
+    let mut out = CartesianTrajectory::default();
+    let options = Options { horizon_s: 0.0, prefer_current: false };
+    plan_into(current, target, limits, &options, None, &mut out)?;
+    Ok(out)
+}

@@ -1,0 +1,78 @@
+//! Stage 1 and 2 of a cycle: observation checks (faults) and perception updates.
+
+use lissom_math::{all_finite, Real};
+
+use crate::controller::Controller;
+use crate::events::EventKind;
+use crate::io::{Observation, Status, Vec3};
+use crate::trajectory::JointState;
+
+fn finite3(v: &Vec3) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+impl Controller {
+    /// Shape, finiteness, timing and following-error checks. The first valid cycle also
+    /// initializes the commanded state from the measured one.
+    pub(crate) fn check_observation(&mut self, obs: &Observation<'_>) -> Option<Status> {
+        let n = self.model.dofs();
+        if obs.q_rad.len() != n || obs.qd_rad_s.len() != n || obs.tau_ext_n_m.is_some_and(|tau| tau.len() != n) {
+            return Some(Status::FaultObservationShape);
+        }
+        let finite = obs.t_s.is_finite()
+            && all_finite(obs.q_rad)
+            && all_finite(obs.qd_rad_s)
+            && obs.tau_ext_n_m.is_none_or(all_finite)
+            && obs.vision.iter().all(|m| m.t_s.is_finite() && finite3(&m.object_in_base_m))
+            && obs.human.is_none_or(|h| h.all_finite())
+            && obs.new_plan.is_none_or(|p| p.t1_s.is_finite() && p.object_in_base_m.as_ref().is_none_or(finite3));
+        if !finite {
+            return Some(Status::FaultNonFinite);
+        }
+        let Some(last) = self.last_t_s else {
+            // First cycle: the arm is wherever it is; command it to stay there.
+            self.guard.reset_to(&JointState::at_rest(obs.q_rad));
+            self.last_t_s = Some(obs.t_s);
+            self.state_since_s = obs.t_s;
+            self.primitive_started_s = obs.t_s;
+            self.log.push(obs.t_s, EventKind::Started, 0);
+            return None;
+        };
+        let dt = obs.t_s - last;
+        if !(dt > 0.0) {
+            return Some(Status::FaultTimeNotIncreasing);
+        }
+        self.last_t_s = Some(obs.t_s);
+        let cycle = self.config.cycle_s;
+        let f = self.config.thresholds.late_cycle_fraction;
+        if dt >= (2.0 - f) * cycle {
+            return Some(Status::FaultMissedCycle);
+        }
+        if (dt - cycle).abs() > f * cycle {
+            return Some(Status::FaultLateCycle);
+        }
+        let commanded = self.guard.state();
+        let mut error: Real = 0.0;
+        for i in 0..n {
+            error = error.max((obs.q_rad[i] - commanded.q[i]).abs());
+        }
+        if error > self.config.thresholds.following_error_max_rad {
+            return Some(Status::FaultFollowingError);
+        }
+        None
+    }
+
+    /// Vision into the tracker, the human into the cost maps and the clearance monitor.
+    pub(crate) fn perceive(&mut self, obs: &Observation<'_>) {
+        for m in obs.vision {
+            // Values are finite here; what the tracker rejects (outliers, too old) is its
+            // own business and shows in its counts.
+            let _ = self.tracker.update(m.t_s, &m.object_in_base_m);
+        }
+        if let Some(human) = obs.human {
+            if self.maps.refresh(human) {
+                self.monitor.set_human(human);
+            }
+        }
+    }
+}

@@ -1,0 +1,294 @@
+//! Controller configuration: limits, thresholds, timeouts and gains, checked once at
+//! construction so that the cycle never has to.
+
+use lissom_kinematics::RobotModel;
+use lissom_math::Real;
+use lissom_tracking::{MotionModel, PositionTrackerConfig};
+
+use crate::costmap::CostConfig;
+
+/// Largest number of joints the controller handles (the OTG's capacity).
+pub const MAX_JOINTS: usize = lissom_otg::MAX_DOFS;
+
+/// Kinematic limits of the joints, one entry per joint (SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointLimitSet {
+    /// Number of joints.
+    pub dofs: usize,
+    /// Lowest position [rad].
+    pub position_min_rad: [Real; MAX_JOINTS],
+    /// Highest position [rad].
+    pub position_max_rad: [Real; MAX_JOINTS],
+    /// Speed limit [rad/s].
+    pub velocity_max_rad_s: [Real; MAX_JOINTS],
+    /// Acceleration limit [rad/s^2].
+    pub acceleration_max_rad_s2: [Real; MAX_JOINTS],
+    /// Jerk limit [rad/s^3].
+    pub jerk_max_rad_s3: [Real; MAX_JOINTS],
+}
+
+impl JointLimitSet {
+    /// The limits of `model`'s joints.
+    pub fn from_model(model: &RobotModel) -> Self {
+        let mut s = Self {
+            dofs: model.dofs().min(MAX_JOINTS),
+            position_min_rad: [0.0; MAX_JOINTS],
+            position_max_rad: [0.0; MAX_JOINTS],
+            velocity_max_rad_s: [0.0; MAX_JOINTS],
+            acceleration_max_rad_s2: [0.0; MAX_JOINTS],
+            jerk_max_rad_s3: [0.0; MAX_JOINTS],
+        };
+        for (i, joint) in model.joints().iter().take(MAX_JOINTS).enumerate() {
+            s.position_min_rad[i] = joint.limits.position_min_rad;
+            s.position_max_rad[i] = joint.limits.position_max_rad;
+            s.velocity_max_rad_s[i] = joint.limits.velocity_max_rad_s;
+            s.acceleration_max_rad_s2[i] = joint.limits.acceleration_max_rad_s2;
+            s.jerk_max_rad_s3[i] = joint.limits.jerk_max_rad_s3;
+        }
+        s
+    }
+}
+
+/// Limits of the tool's Cartesian motion (position of the flange origin).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CartesianLimits {
+    /// Speed limit per axis [m/s].
+    pub velocity_max_m_s: Real,
+    /// Acceleration limit per axis [m/s^2].
+    pub acceleration_max_m_s2: Real,
+    /// Jerk limit per axis [m/s^3].
+    pub jerk_max_m_s3: Real,
+    /// Largest angular speed the orientation hold may ask for [rad/s].
+    pub angular_velocity_max_rad_s: Real,
+}
+
+/// Event thresholds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Thresholds {
+    /// External torque per joint above which the arm stops (collision detected) [N m].
+    pub external_torque_n_m: [Real; MAX_JOINTS],
+    /// Predicted clearance (arm to human or obstacle) below which the arm stops [m].
+    pub stop_clearance_m: Real,
+    /// Clearance below which the time law slows down, linearly to `min_speed_factor` at
+    /// `stop_clearance_m` [m].
+    pub slow_clearance_m: Real,
+    /// Smallest speed factor of a slow-down (suspend goes to 0, slow-down does not).
+    pub min_speed_factor: Real,
+    /// Distance from the robot's shoulder beyond which a target is not reachable, as a
+    /// fraction of the arm's reach.
+    pub reach_fraction: Real,
+    /// Largest distance between a new plan's start and the predicted state at its switch
+    /// time; a nearer start is absorbed by re-planning the first piece [rad].
+    pub plan_start_tolerance_rad: Real,
+    /// A measured position further than this from the commanded one is a tracking fault
+    /// (the arm does not follow its commands) [rad].
+    pub following_error_max_rad: Real,
+    /// A cycle whose time step differs from `cycle_s` by more than this fraction of it is
+    /// late (or early); one of `(2 - late_cycle_fraction) * cycle_s` or more missed a cycle.
+    pub late_cycle_fraction: Real,
+}
+
+/// Timeouts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timeouts {
+    /// The target counts as lost after this long without an accepted measurement [s].
+    pub target_lost_s: Real,
+    /// MaxLoop: suspended this long, the controller asks for a new plan [s].
+    pub max_suspended_s: Real,
+    /// MaxLoop: one primitive running this long asks for a new plan [s].
+    pub max_primitive_s: Real,
+    /// After a (non-fault) stop, the cause must stay clear this long before a new plan is
+    /// requested [s].
+    pub stop_recovery_s: Real,
+}
+
+/// Limits of the speed factor `k = ds/dt` of the time law.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeLawLimits {
+    /// Largest |dk/dt| [1/s].
+    pub rate_change_max_per_s: Real,
+    /// Largest |d^2k/dt^2| [1/s^2].
+    pub rate_jerk_max_per_s2: Real,
+}
+
+/// Everything the controller is configured with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControllerConfig {
+    /// Control period [s].
+    pub cycle_s: Real,
+    /// Joint limits the commands keep.
+    pub joint_limits: JointLimitSet,
+    /// Distance kept from the joint position limits [rad].
+    pub position_margin_rad: Real,
+    /// Fraction of the joint acceleration and jerk limits used by a suspend (a gentle stop);
+    /// a stop uses the full limits.
+    pub suspend_limit_fraction: Real,
+    /// Cartesian limits of modes 1 and 2.
+    pub cartesian: CartesianLimits,
+    /// Event thresholds.
+    pub thresholds: Thresholds,
+    /// Timeouts.
+    pub timeouts: Timeouts,
+    /// Speed-factor limits.
+    pub time_law: TimeLawLimits,
+    /// Cost maps.
+    pub costs: CostConfig,
+    /// The object tracker.
+    pub tracker: PositionTrackerConfig,
+    /// Gain of the tool position error feedback in the Cartesian modes [1/s].
+    pub cartesian_gain_per_s: Real,
+    /// Gain of the orientation hold [1/s].
+    pub orientation_gain_per_s: Real,
+    /// Null-space gain toward the joint-range middles [1/s].
+    pub joint_centering_gain_per_s: Real,
+}
+
+impl ControllerConfig {
+    /// A configuration for `model` at `cycle_s` with the defaults documented on each field's
+    /// value here: Cartesian 0.4 m/s, 1 m/s^2, 5 m/s^3 (per axis; gentle next to people, and
+    /// well inside what the LWR-IV's derived joint limits can follow at 0.6 m lever arm); stop below 5 cm predicted clearance,
+    /// slow down below 30 cm; torque threshold 15% of each joint's torque limit; target lost
+    /// after 0.3 s; MaxLoop after 5 s suspended or 30 s in one primitive.
+    pub fn new(model: &RobotModel, cycle_s: Real) -> Self {
+        let mut torque = [Real::INFINITY; MAX_JOINTS];
+        for (i, joint) in model.joints().iter().take(MAX_JOINTS).enumerate() {
+            torque[i] = 0.15 * joint.limits.effort_max_n_m;
+        }
+        let mut tracker = PositionTrackerConfig::new(MotionModel::ConstantVelocity, 0.005, 0.05);
+        tracker.lost_after_s = 0.3;
+        Self {
+            cycle_s,
+            joint_limits: JointLimitSet::from_model(model),
+            position_margin_rad: 0.05,
+            suspend_limit_fraction: 0.5,
+            cartesian: CartesianLimits {
+                velocity_max_m_s: 0.4,
+                acceleration_max_m_s2: 1.0,
+                jerk_max_m_s3: 5.0,
+                angular_velocity_max_rad_s: 1.0,
+            },
+            thresholds: Thresholds {
+                external_torque_n_m: torque,
+                stop_clearance_m: 0.05,
+                slow_clearance_m: 0.30,
+                min_speed_factor: 0.3,
+                reach_fraction: 0.95,
+                plan_start_tolerance_rad: 0.05,
+                following_error_max_rad: 0.2,
+                late_cycle_fraction: 0.2,
+            },
+            timeouts: Timeouts {
+                target_lost_s: 0.3,
+                max_suspended_s: 5.0,
+                max_primitive_s: 30.0,
+                stop_recovery_s: 1.0,
+            },
+            time_law: TimeLawLimits { rate_change_max_per_s: 2.0, rate_jerk_max_per_s2: 20.0 },
+            costs: CostConfig::default_human(),
+            tracker,
+            cartesian_gain_per_s: 5.0,
+            orientation_gain_per_s: 2.0,
+            joint_centering_gain_per_s: 0.5,
+        }
+    }
+
+    /// Check every value; the first bad one is named.
+    pub fn validate(&self, model: &RobotModel) -> Result<(), ConfigError> {
+        let positive = |field: &'static str, value: Real| {
+            if value.is_finite() && value > 0.0 {
+                Ok(())
+            } else {
+                Err(ConfigError::NotPositive { field, value })
+            }
+        };
+        positive("cycle_s", self.cycle_s)?;
+        if self.joint_limits.dofs != model.dofs() || model.dofs() > MAX_JOINTS {
+            return Err(ConfigError::DofMismatch { config: self.joint_limits.dofs, model: model.dofs() });
+        }
+        let l = &self.joint_limits;
+        for i in 0..l.dofs {
+            positive("joint_limits.velocity_max_rad_s", l.velocity_max_rad_s[i])?;
+            positive("joint_limits.acceleration_max_rad_s2", l.acceleration_max_rad_s2[i])?;
+            positive("joint_limits.jerk_max_rad_s3", l.jerk_max_rad_s3[i])?;
+            if !(l.position_min_rad[i] < l.position_max_rad[i]) {
+                return Err(ConfigError::Range {
+                    field: "joint_limits.position_min_rad",
+                    value: l.position_min_rad[i],
+                });
+            }
+            if !(self.thresholds.external_torque_n_m[i] > 0.0) {
+                return Err(ConfigError::NotPositive {
+                    field: "thresholds.external_torque_n_m",
+                    value: self.thresholds.external_torque_n_m[i],
+                });
+            }
+        }
+        positive("cartesian.velocity_max_m_s", self.cartesian.velocity_max_m_s)?;
+        positive("cartesian.acceleration_max_m_s2", self.cartesian.acceleration_max_m_s2)?;
+        positive("cartesian.jerk_max_m_s3", self.cartesian.jerk_max_m_s3)?;
+        positive("cartesian.angular_velocity_max_rad_s", self.cartesian.angular_velocity_max_rad_s)?;
+        let t = &self.thresholds;
+        positive("thresholds.stop_clearance_m", t.stop_clearance_m)?;
+        if !(t.slow_clearance_m > t.stop_clearance_m) {
+            return Err(ConfigError::Range { field: "thresholds.slow_clearance_m", value: t.slow_clearance_m });
+        }
+        if !(t.min_speed_factor > 0.0 && t.min_speed_factor <= 1.0) {
+            return Err(ConfigError::Range { field: "thresholds.min_speed_factor", value: t.min_speed_factor });
+        }
+        positive("thresholds.reach_fraction", t.reach_fraction)?;
+        positive("thresholds.plan_start_tolerance_rad", t.plan_start_tolerance_rad)?;
+        positive("thresholds.following_error_max_rad", t.following_error_max_rad)?;
+        positive("thresholds.late_cycle_fraction", t.late_cycle_fraction)?;
+        positive("timeouts.target_lost_s", self.timeouts.target_lost_s)?;
+        positive("timeouts.max_suspended_s", self.timeouts.max_suspended_s)?;
+        positive("timeouts.max_primitive_s", self.timeouts.max_primitive_s)?;
+        positive("timeouts.stop_recovery_s", self.timeouts.stop_recovery_s)?;
+        positive("time_law.rate_change_max_per_s", self.time_law.rate_change_max_per_s)?;
+        positive("time_law.rate_jerk_max_per_s2", self.time_law.rate_jerk_max_per_s2)?;
+        if !(self.suspend_limit_fraction > 0.0 && self.suspend_limit_fraction <= 1.0) {
+            return Err(ConfigError::Range { field: "suspend_limit_fraction", value: self.suspend_limit_fraction });
+        }
+        if !(self.position_margin_rad >= 0.0) {
+            return Err(ConfigError::Range { field: "position_margin_rad", value: self.position_margin_rad });
+        }
+        positive("cartesian_gain_per_s", self.cartesian_gain_per_s)?;
+        if !(self.orientation_gain_per_s >= 0.0 && self.joint_centering_gain_per_s >= 0.0) {
+            return Err(ConfigError::Range { field: "orientation_gain_per_s", value: self.orientation_gain_per_s });
+        }
+        self.costs.validate()?;
+        Ok(())
+    }
+}
+
+/// A configuration value that cannot be used, naming the field and value.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ConfigError {
+    /// The value must be finite and > 0.
+    #[error("{field} = {value} must be finite and > 0")]
+    NotPositive {
+        /// Field name.
+        field: &'static str,
+        /// The value.
+        value: Real,
+    },
+    /// The value is outside its allowed range (see the field's documentation).
+    #[error("{field} = {value} is outside its allowed range")]
+    Range {
+        /// Field name.
+        field: &'static str,
+        /// The value.
+        value: Real,
+    },
+    /// The joint limits are for a different number of joints than the model.
+    #[error("joint_limits.dofs = {config} but the model has {model} joints")]
+    DofMismatch {
+        /// Joints in the configuration.
+        config: usize,
+        /// Joints in the model.
+        model: usize,
+    },
+    /// The object tracker configuration was rejected.
+    #[error("tracker: {0}")]
+    Tracker(#[from] lissom_tracking::TrackingError),
+}

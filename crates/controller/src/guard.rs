@@ -1,0 +1,233 @@
+//! The joint guard: the last stage of every cycle. It owns the commanded joint state and moves
+//! it one cycle with a jerk-limited joint-space OTG, so every command keeps the position,
+//! velocity, acceleration and jerk limits whatever the stages before it asked for.
+//!
+//! * [`JointGuard::track`]: plan from the commanded state to the reference state of the next
+//!   cycle with a minimum duration of one cycle. A reference that moves within the limits is
+//!   reached exactly at the cycle; one that jumps is approached as fast as the limits allow.
+//! * [`JointGuard::brake`]: the fastest stop within (a fraction of) the limits: every joint
+//!   brings its velocity to zero on its own time-optimal profile (no synchronization, so no
+//!   joint waits for another). Planned once and then sampled, so the stop is deterministic.
+
+use lissom_math::Real;
+use lissom_otg::{plan, ControlInterface, Input, PlanError, Synchronization, Trajectory};
+
+use crate::config::{JointLimitSet, MAX_JOINTS};
+use crate::trajectory::JointState;
+
+/// What the guard is doing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Plan {
+    /// Re-planned every cycle toward a reference.
+    Tracking,
+    /// Braking with the given limit fraction; the stored trajectory is sampled.
+    Braking(Real),
+}
+
+/// The joint guard.
+#[derive(Debug, Clone)]
+pub struct JointGuard {
+    dofs: usize,
+    cycle_s: Real,
+    limits: JointLimitSet,
+    margin_rad: Real,
+    state: JointState,
+    input: Input,
+    trajectory: Trajectory,
+    mode: Plan,
+    elapsed_s: Real,
+}
+
+impl JointGuard {
+    /// A guard at rest at `q`.
+    pub fn new(limits: &JointLimitSet, cycle_s: Real, margin_rad: Real, q: &[Real]) -> Self {
+        let dofs = limits.dofs;
+        let mut input = Input::new(dofs.max(1));
+        input.synchronization = Synchronization::Time;
+        input.cycle_s = cycle_s;
+        for i in 0..dofs {
+            input.max_velocity[i] = limits.velocity_max_rad_s[i];
+            input.max_acceleration[i] = limits.acceleration_max_rad_s2[i];
+            input.max_jerk[i] = limits.jerk_max_rad_s3[i];
+        }
+        Self {
+            dofs,
+            cycle_s,
+            limits: *limits,
+            margin_rad,
+            state: JointState::at_rest(q),
+            input,
+            trajectory: Trajectory::new(),
+            mode: Plan::Tracking,
+            elapsed_s: 0.0,
+        }
+    }
+
+    /// The commanded state.
+    pub fn state(&self) -> &JointState {
+        &self.state
+    }
+
+    /// Restart from a given state (the measured one after a reset or a following fault).
+    pub fn reset_to(&mut self, state: &JointState) {
+        self.state = *state;
+        self.mode = Plan::Tracking;
+    }
+
+    /// `true` when every joint's velocity and acceleration are (numerically) zero.
+    pub fn at_rest(&self) -> bool {
+        (0..self.dofs).all(|i| self.state.qd[i].abs() < 1e-6 && self.state.qdd[i].abs() < 1e-5)
+    }
+
+    /// `true` while a brake is running.
+    pub fn braking(&self) -> bool {
+        matches!(self.mode, Plan::Braking(_))
+    }
+
+    fn set_limits(&mut self, fraction: Real) {
+        for i in 0..self.dofs {
+            self.input.max_velocity[i] = self.limits.velocity_max_rad_s[i];
+            self.input.max_acceleration[i] = fraction * self.limits.acceleration_max_rad_s2[i];
+            self.input.max_jerk[i] = fraction * self.limits.jerk_max_rad_s3[i];
+        }
+    }
+
+    fn load_current(&mut self) {
+        let n = self.dofs;
+        self.input.current_position[..n].copy_from_slice(&self.state.q[..n]);
+        self.input.current_velocity[..n].copy_from_slice(&self.state.qd[..n]);
+        self.input.current_acceleration[..n].copy_from_slice(&self.state.qdd[..n]);
+    }
+
+    fn sample(&mut self, t_s: Real) {
+        for i in 0..self.dofs {
+            let (p, v, a, _) = self.trajectory.profile(i).at(t_s);
+            self.state.q[i] = p;
+            self.state.qd[i] = v;
+            self.state.qdd[i] = a;
+        }
+    }
+
+    /// One cycle toward `reference` (the desired state at the next cycle).
+    pub fn track(&mut self, reference: &JointState) -> Result<(), PlanError> {
+        if self.mode != Plan::Tracking {
+            self.mode = Plan::Tracking;
+        }
+        self.set_limits(1.0);
+        self.load_current();
+        self.input.control_interface = ControlInterface::Position;
+        self.input.synchronization = Synchronization::Time;
+        self.input.minimum_duration_s = Some(self.cycle_s);
+        let l = &self.limits;
+        for i in 0..self.dofs {
+            let lo = l.position_min_rad[i] + self.margin_rad;
+            let hi = l.position_max_rad[i] - self.margin_rad;
+            let vmax = l.velocity_max_rad_s[i] * (1.0 - 1e-6);
+            let amax = l.acceleration_max_rad_s2[i] * (1.0 - 1e-6);
+            let jmax = l.jerk_max_rad_s3[i];
+            let mut q = reference.q[i];
+            let mut v = reference.qd[i].clamp(-vmax, vmax);
+            let mut a = reference.qdd[i].clamp(-amax, amax);
+            if q <= lo || q >= hi {
+                // At the position margin the reference is held at rest on the margin.
+                q = q.clamp(lo, hi);
+                v = 0.0;
+                a = 0.0;
+            }
+            // The OTG rejects a target acceleration whose approach would have crossed the
+            // velocity limit (`v + a^2 / 2j <= vmax` for a < 0, `v - a^2 / 2j >= -vmax` for
+            // a > 0); trim it to the largest one that fits.
+            if a < 0.0 {
+                a = a.max(-(0.999 * 2.0 * jmax * (vmax - v)).max(0.0).sqrt());
+            } else if a > 0.0 {
+                a = a.min((0.999 * 2.0 * jmax * (v + vmax)).max(0.0).sqrt());
+            }
+            self.input.target_position[i] = q;
+            self.input.target_velocity[i] = v;
+            self.input.target_acceleration[i] = a;
+        }
+        plan(&self.input, &mut self.trajectory)?;
+        self.sample(self.cycle_s);
+        Ok(())
+    }
+
+    /// One cycle toward the joint velocity `qd_ref` and acceleration `qdd_ref` (the Cartesian
+    /// modes, whose references come from the velocity IK and need not be reachable in one
+    /// cycle: a position target would make the OTG overshoot and come back). Near a position
+    /// limit the velocity toward it is bounded by what can still brake before the margin, at
+    /// half the acceleration limit.
+    pub fn track_velocity(&mut self, qd_ref: &[Real], qdd_ref: &[Real]) -> Result<(), PlanError> {
+        self.mode = Plan::Tracking;
+        self.set_limits(1.0);
+        self.load_current();
+        self.input.control_interface = ControlInterface::Velocity;
+        self.input.synchronization = Synchronization::Time;
+        self.input.minimum_duration_s = Some(self.cycle_s);
+        let l = &self.limits;
+        for i in 0..self.dofs {
+            let vmax = l.velocity_max_rad_s[i] * (1.0 - 1e-6);
+            let amax = l.acceleration_max_rad_s2[i] * (1.0 - 1e-6);
+            let q = self.state.q[i];
+            let room_hi = (l.position_max_rad[i] - self.margin_rad - q).max(0.0);
+            let room_lo = (q - l.position_min_rad[i] - self.margin_rad).max(0.0);
+            let v_hi = vmax.min((amax * room_hi).sqrt());
+            let v_lo = vmax.min((amax * room_lo).sqrt());
+            let v = qd_ref[i].clamp(-v_lo, v_hi);
+            let a = if v == qd_ref[i] { qdd_ref[i].clamp(-amax, amax) } else { 0.0 };
+            self.input.target_velocity[i] = v;
+            self.input.target_acceleration[i] = a;
+        }
+        if plan(&self.input, &mut self.trajectory).is_err() {
+            self.input.synchronization = Synchronization::None;
+            plan(&self.input, &mut self.trajectory)?;
+        }
+        self.sample(self.cycle_s);
+        Ok(())
+    }
+
+    /// Start (or continue) the fastest stop within `fraction` of the acceleration and jerk
+    /// limits, and advance it one cycle. Starting a stronger brake (a larger fraction) while a
+    /// gentler one runs re-plans from the current state.
+    pub fn brake(&mut self, fraction: Real) -> Result<(), PlanError> {
+        let replan = match self.mode {
+            Plan::Braking(f) => fraction > f + 1e-12,
+            Plan::Tracking => true,
+        };
+        if replan {
+            self.set_limits(fraction);
+            self.load_current();
+            self.input.control_interface = ControlInterface::Velocity;
+            self.input.synchronization = Synchronization::None;
+            self.input.minimum_duration_s = None;
+            for i in 0..self.dofs {
+                self.input.target_velocity[i] = 0.0;
+                self.input.target_acceleration[i] = 0.0;
+            }
+            plan(&self.input, &mut self.trajectory)?;
+            self.mode = Plan::Braking(fraction);
+            self.elapsed_s = 0.0;
+        }
+        self.elapsed_s += self.cycle_s;
+        self.sample(self.elapsed_s);
+        // Past the end the profile keeps its final (zero) acceleration: exactly at rest.
+        if self.elapsed_s >= self.trajectory.duration_s() {
+            for i in 0..self.dofs {
+                self.state.qd[i] = 0.0;
+                self.state.qdd[i] = 0.0;
+            }
+        }
+        Ok(())
+    }
+
+    /// Time a brake at `fraction` of the limits would take from the commanded state [s]
+    /// (an upper bound per joint: decelerate from the current velocity, plus the jerk ramps).
+    pub fn stop_time_s(&self, fraction: Real) -> Real {
+        let mut t: Real = 0.0;
+        for i in 0..self.dofs.min(MAX_JOINTS) {
+            let a = fraction * self.limits.acceleration_max_rad_s2[i];
+            let j = fraction * self.limits.jerk_max_rad_s3[i];
+            t = t.max(self.state.qd[i].abs() / a + a / j + self.state.qdd[i].abs() / j);
+        }
+        t
+    }
+}

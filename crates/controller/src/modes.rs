@@ -1,0 +1,306 @@
+//! Stage 6 of a cycle: the motion for the next cycle.
+//!
+//! * Joint segment (mode 2 in the robot frame): the main trajectory sampled at `s(t + T)`.
+//! * Mode 1, target tracking (Algorithm 1): a 3-DoF jerk-limited trajectory from the tool's
+//!   current position, velocity and acceleration to the predicted target position *and
+//!   velocity*, planned every cycle; its state one cycle ahead is the Cartesian reference.
+//! * Mode 2, trajectory in the moving object frame (Algorithm 2): the primitive's Cartesian
+//!   trajectory at `s(t + T)`, relative to the object, composed with the object's predicted
+//!   motion (velocity and acceleration included) by `lissom_frames::motion::point_in_parent`.
+//!
+//! Cartesian references go through the velocity-level IK (with position and orientation
+//! feedback), and every reference through the joint guard, which keeps the joint limits.
+
+use lissom_frames::motion::{point_in_parent, FrameMotion, PointMotion};
+use lissom_frames::{so3, Pose as FramePose, Rotation};
+use lissom_math::Real;
+use lissom_otg::{plan, Synchronization};
+use nalgebra::{Translation3, Vector6};
+
+use crate::config::MAX_JOINTS;
+use crate::controller::Controller;
+use crate::events::EventKind;
+use crate::io::{Status, Vec3};
+use crate::primitive::{Segment, StopCondition, TaskFrame};
+use crate::supervisor::{next_state, SupervisorState, Trigger};
+use crate::switch::apply_time_law;
+
+/// A Cartesian reference further than this from the tool restarts from the tool's state [m].
+const CART_RESYNC_M: Real = 0.05;
+
+/// Position, velocity and acceleration of the flange origin, and its orientation.
+#[derive(Debug, Clone, Copy)]
+struct ToolState {
+    position_m: Vec3,
+    velocity_m_s: Vec3,
+    acceleration_m_s2: Vec3,
+    rotation: Rotation,
+}
+
+impl Controller {
+    /// Compute and command the next cycle's joint state.
+    pub(crate) fn move_one_cycle(&mut self, t_s: Real) -> Result<(), Status> {
+        let suspend_fraction = self.config.suspend_limit_fraction;
+        let brake = |this: &mut Self, fraction: Real| this.guard.brake(fraction).map_err(|_| Status::FaultInternal);
+        match self.state {
+            SupervisorState::Stopping => brake(self, 1.0),
+            SupervisorState::Stopped | SupervisorState::Idle | SupervisorState::Done | SupervisorState::Replanning => {
+                brake(self, suspend_fraction)
+            }
+            SupervisorState::Suspended => {
+                // On a joint segment the time law brings the motion to rest on the path;
+                // elsewhere the guard stops gently and holds.
+                if self.on_joint_segment() {
+                    self.run_primitive(t_s)
+                } else {
+                    self.law.advance(self.config.cycle_s);
+                    brake(self, suspend_fraction)
+                }
+            }
+            SupervisorState::Executing => {
+                if let Some(pending) = self.pending {
+                    if t_s >= pending.t1_s - 0.5 * self.config.cycle_s {
+                        self.switch_to_pending(t_s)?;
+                    }
+                }
+                if self.active_primitive().is_none() {
+                    return brake(self, suspend_fraction);
+                }
+                self.update_speed_target(t_s);
+                self.run_primitive(t_s)
+            }
+        }
+    }
+
+    fn on_joint_segment(&self) -> bool {
+        matches!(self.active_primitive().map(|i| self.primitives[i].segment), Some(Segment::Joint { .. }))
+    }
+
+    /// Slow-down near the person: the speed factor falls linearly from 1 at
+    /// `slow_clearance_m` to `min_speed_factor` at `stop_clearance_m`. Frozen while a switch is
+    /// pending, so that the predicted state at the switch stays true.
+    fn update_speed_target(&mut self, t_s: Real) {
+        if self.pending.is_some() {
+            return;
+        }
+        let th = &self.config.thresholds;
+        let x = ((self.clearance_m - th.stop_clearance_m) / (th.slow_clearance_m - th.stop_clearance_m)).clamp(0.0, 1.0);
+        let k = th.min_speed_factor + (1.0 - th.min_speed_factor) * x;
+        // Quantized to 5% so that noise in the clearance does not re-plan the law every cycle.
+        let k = ((k * 20.0).ceil() / 20.0).min(1.0);
+        if (k - self.speed_target).abs() > 1e-9 {
+            self.speed_target = k;
+            self.log.push(t_s, EventKind::SpeedFactor, (k * 100.0).round() as i32);
+        }
+        let _ = self.law.set_target(self.speed_target);
+    }
+
+    /// Run the active primitive for one cycle and check its stop condition.
+    fn run_primitive(&mut self, t_s: Real) -> Result<(), Status> {
+        let Some(index) = self.active_primitive() else {
+            return Ok(());
+        };
+        let cycle = self.config.cycle_s;
+        let n = self.model.dofs();
+        self.law.advance(cycle);
+        let (s, rate, rate_dot) = self.law.state();
+        let stop = self.primitives[index].stop;
+        let frame = self.primitives[index].frame;
+        let done = match self.primitives[index].segment {
+            Segment::Joint { t_start_s, t_end_s } => {
+                let tau = (t_start_s + s).min(t_end_s);
+                self.main.sample(tau, &mut self.reference);
+                apply_time_law(&mut self.reference, rate, rate_dot, n);
+                let reference = self.reference;
+                self.guard.track(&reference).map_err(|_| Status::FaultInternal)?;
+                match stop {
+                    StopCondition::SegmentEnd => t_start_s + s >= t_end_s - 1e-9,
+                    StopCondition::WithinDistance { distance_m, .. } => {
+                        let mut end = self.reference;
+                        self.main.sample(t_end_s, &mut end);
+                        let a = self.model.base_from_flange(&end.q[..n]).map_err(|_| Status::FaultInternal)?;
+                        let b = self.model.base_from_flange(&self.guard.state().q[..n]).map_err(|_| Status::FaultInternal)?;
+                        (a.translation.vector - b.translation.vector).norm() < distance_m
+                    }
+                    StopCondition::Never => false,
+                }
+            }
+            Segment::Target { base_from_tool, .. } => {
+                let primitive = self.primitives[index];
+                let Some(target) = self.target_motion(&primitive, t_s + cycle) else {
+                    // No estimate (the suspend monitor reacts next cycle): hold gently.
+                    return self.guard.brake(self.config.suspend_limit_fraction).map_err(|_| Status::FaultInternal);
+                };
+                self.target_in_base_m = Some(target.position_m);
+                let tool = self.tool_state()?;
+                // The Cartesian reference keeps its own state (so its trajectory is smooth
+                // whatever the joint loop does) unless it drifted away from the tool.
+                let start = match self.cart_reference {
+                    Some(r) if (r.position_m - tool.position_m).norm() < CART_RESYNC_M => r,
+                    _ => PointMotion {
+                        position_m: tool.position_m,
+                        velocity_m_s: tool.velocity_m_s,
+                        acceleration_m_s2: tool.acceleration_m_s2,
+                    },
+                };
+                let desired = self.track_target(&start, &target.position_m, &target.velocity_m_s, rate)?;
+                self.cart_reference = Some(desired);
+                self.cartesian_to_joint(&tool, &desired, &Vec3::zeros(), &base_from_tool)?;
+                match stop {
+                    StopCondition::WithinDistance { distance_m, speed_m_s } => {
+                        (tool.position_m - target.position_m).norm() < distance_m
+                            && (tool.velocity_m_s - target.velocity_m_s).norm() < speed_m_s
+                    }
+                    StopCondition::SegmentEnd | StopCondition::Never => false,
+                }
+            }
+            Segment::Cartesian { ref trajectory, base_from_tool } => {
+                let duration = trajectory.duration_s();
+                let mut relative = PointMotion::at_rest(Vec3::zeros());
+                for i in 0..3 {
+                    let (p, v, a, _) = trajectory.profile(i).at(s.min(duration));
+                    relative.position_m[i] = p;
+                    if s < duration {
+                        relative.velocity_m_s[i] = v * rate;
+                        relative.acceleration_m_s2[i] = a * rate * rate + v * rate_dot;
+                    }
+                }
+                let frame_motion = match frame {
+                    TaskFrame::Robot => FrameMotion::at_rest(FramePose::identity()),
+                    TaskFrame::Object { base_from_object } => {
+                        let Ok(estimate) = self.tracker.predict(t_s + cycle) else {
+                            return self.guard.brake(self.config.suspend_limit_fraction).map_err(|_| Status::FaultInternal);
+                        };
+                        let mut m = FrameMotion::at_rest(FramePose::from_parts(
+                            Translation3::from(estimate.position_m),
+                            base_from_object,
+                        ));
+                        m.linear_velocity_m_s = estimate.velocity_m_s;
+                        m.linear_acceleration_m_s2 = estimate.acceleration_m_s2;
+                        m
+                    }
+                };
+                let desired = point_in_parent(&frame_motion, &relative);
+                let tool = self.tool_state()?;
+                self.cartesian_to_joint(&tool, &desired, &frame_motion.angular_velocity_rad_s, &base_from_tool)?;
+                match stop {
+                    StopCondition::SegmentEnd => s >= duration,
+                    StopCondition::WithinDistance { distance_m, .. } => {
+                        s >= duration && (tool.position_m - desired.position_m).norm() < distance_m
+                    }
+                    StopCondition::Never => false,
+                }
+            }
+        };
+        if done {
+            self.active += 1;
+            self.cart_reference = None;
+            self.law.rebase();
+            self.primitive_started_s = t_s;
+            if self.active < self.primitives.len() {
+                self.log.push(t_s, EventKind::PrimitiveStarted, self.active as i32);
+            } else if let Some(next) = next_state(self.state, Trigger::PrimitivesDone) {
+                self.enter(next, t_s);
+            }
+        }
+        Ok(())
+    }
+
+    /// The flange's state from the commanded joint state: `v = J qd`, `a = J qdd + Jdot qd`.
+    fn tool_state(&mut self) -> Result<ToolState, Status> {
+        let n = self.model.dofs();
+        let s = *self.guard.state();
+        let pose = self.model.jacobian(&s.q[..n], &mut self.jacobian).map_err(|_| Status::FaultInternal)?;
+        let mut v = Vector6::zeros();
+        let mut a = self.model.jdot_qdot(&s.q[..n], &s.qd[..n]).map_err(|_| Status::FaultInternal)?;
+        for i in 0..n {
+            let column = self.jacobian.fixed_view::<6, 1>(0, i);
+            v += column * s.qd[i];
+            a += column * s.qdd[i];
+        }
+        Ok(ToolState {
+            position_m: pose.translation.vector,
+            velocity_m_s: v.fixed_rows::<3>(0).into_owned(),
+            acceleration_m_s2: a.fixed_rows::<3>(0).into_owned(),
+            rotation: Rotation::from_rotation_matrix(&pose.rotation),
+        })
+    }
+
+    /// Mode 1 (Algorithm 1): plan from the reference state to the target's predicted position
+    /// *and velocity* and take the state one cycle ahead. Arriving with the target's velocity
+    /// is what lets the arm follow a moving hand without a steady lag: once on the target the
+    /// plan has zero length and continues at that velocity, which is where the target goes.
+    fn track_target(
+        &mut self,
+        start: &PointMotion,
+        target_m: &Vec3,
+        target_velocity_m_s: &Vec3,
+        rate: Real,
+    ) -> Result<PointMotion, Status> {
+        let c = &self.config.cartesian;
+        let vmax = c.velocity_max_m_s * rate.max(0.05);
+        let input = &mut self.cart_input;
+        input.synchronization = Synchronization::Time;
+        for i in 0..3 {
+            input.current_position[i] = start.position_m[i];
+            input.current_velocity[i] = start.velocity_m_s[i];
+            input.current_acceleration[i] = start.acceleration_m_s2[i];
+            input.max_velocity[i] = vmax;
+            input.max_acceleration[i] = c.acceleration_max_m_s2;
+            input.max_jerk[i] = c.jerk_max_m_s3;
+            input.target_velocity[i] = target_velocity_m_s[i].clamp(-0.9 * vmax, 0.9 * vmax);
+            input.target_acceleration[i] = 0.0;
+            input.target_position[i] = target_m[i];
+        }
+        plan(input, &mut self.cart_trajectory).map_err(|_| Status::FaultInternal)?;
+        let mut out = PointMotion::at_rest(Vec3::zeros());
+        let t = self.config.cycle_s;
+        for i in 0..3 {
+            let (p, v, a, _) = self.cart_trajectory.profile(i).at(t);
+            out.position_m[i] = p;
+            out.velocity_m_s[i] = v;
+            out.acceleration_m_s2[i] = a;
+        }
+        Ok(out)
+    }
+
+    /// Velocity-level IK of a Cartesian reference for the next cycle, then the joint guard.
+    ///
+    /// `qd_ref = J^#(q) [v_ref + K (p_ref - p(q)); w]` and `qdd_ref = J^#(q)(a_ref - Jdot qd)`,
+    /// given to the guard as a velocity target: a position target would have to agree with
+    /// the velocity and acceleration to 1e-7 rad to be reachable in one cycle, which three
+    /// separate IK solutions do not, and the OTG then overshoots and comes back. The position
+    /// error feedback `K` (`cartesian_gain_per_s`) removes the drift of integrating velocities.
+    fn cartesian_to_joint(
+        &mut self,
+        tool: &ToolState,
+        desired: &PointMotion,
+        angular_velocity_rad_s: &Vec3,
+        base_from_tool: &Rotation,
+    ) -> Result<(), Status> {
+        let n = self.model.dofs();
+        let state = *self.guard.state();
+        let wmax = self.config.cartesian.angular_velocity_max_rad_s;
+        let rotation_error = so3::log(&(base_from_tool * tool.rotation.inverse()));
+        let mut angular = angular_velocity_rad_s + rotation_error * self.config.orientation_gain_per_s;
+        if angular.norm() > wmax {
+            angular *= wmax / angular.norm();
+        }
+        let linear = desired.velocity_m_s + (desired.position_m - tool.position_m) * self.config.cartesian_gain_per_s;
+        let twist = Vector6::new(linear.x, linear.y, linear.z, angular.x, angular.y, angular.z);
+        let fail = |_: lissom_kinematics::InputError| Status::FaultInternal;
+        let mut qd = [0.0; MAX_JOINTS];
+        self.ik.joint_velocity(&self.model, &state.q[..n], &twist, &mut qd[..n]).map_err(fail)?;
+        let acceleration = Vector6::new(
+            desired.acceleration_m_s2.x,
+            desired.acceleration_m_s2.y,
+            desired.acceleration_m_s2.z,
+            0.0,
+            0.0,
+            0.0,
+        );
+        let mut qdd = [0.0; MAX_JOINTS];
+        self.ik.joint_acceleration(&self.model, &state.q[..n], &state.qd[..n], &acceleration, &mut qdd[..n]).map_err(fail)?;
+        self.guard.track_velocity(&qd[..n], &qdd[..n]).map_err(|_| Status::FaultInternal)
+    }
+}

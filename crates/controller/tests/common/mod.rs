@@ -1,0 +1,187 @@
+//! Shared scenario machinery: a perfect robot (measured = commanded), scripted observations,
+//! and the trace of what the controller did.
+#![allow(dead_code)]
+
+use lissom_controller::*;
+use lissom_kinematics::{lwr4, RobotModel};
+
+pub const CYCLE_S: Real = 0.01;
+pub const Q0: [Real; 7] = [0.0, 0.6, 0.0, -1.3, 0.0, 0.9, 0.0];
+
+pub fn model() -> RobotModel {
+    lwr4().expect("lwr4 model")
+}
+
+pub fn config() -> ControllerConfig {
+    ControllerConfig::new(&model(), CYCLE_S)
+}
+
+pub fn controller_with(config: ControllerConfig) -> Controller {
+    let m = model();
+    let monitor = Box::new(CapsuleClearance::new(&m));
+    Controller::new(m, config, monitor, &Q0).expect("controller")
+}
+
+pub fn controller() -> Controller {
+    controller_with(config())
+}
+
+pub fn flange_in_base(q: &[Real]) -> Vec3 {
+    model().base_from_flange(q).expect("fk").translation.vector
+}
+
+pub fn flange_rotation(q: &[Real]) -> lissom_frames::Rotation {
+    lissom_frames::Rotation::from_rotation_matrix(&model().base_from_flange(q).expect("fk").rotation)
+}
+
+/// One cycle of the trace.
+#[derive(Debug, Clone, Copy)]
+pub struct Row {
+    pub t_s: Real,
+    pub status: Status,
+    pub state: SupervisorState,
+    pub mode: Option<Mode>,
+    pub primitive: Option<usize>,
+    pub q: [Real; 7],
+    pub qd: [Real; 7],
+    pub qdd: [Real; 7],
+    pub speed_factor: Real,
+    pub clearance_m: Real,
+    pub replan_requested: bool,
+}
+
+/// A scripted run: a perfect robot that reaches every command.
+pub struct Run {
+    pub controller: Controller,
+    pub command: Command,
+    pub trace: Vec<Row>,
+    pub q: [Real; 7],
+    pub qd: [Real; 7],
+    pub k: u64,
+}
+
+impl Run {
+    pub fn new(controller: Controller) -> Self {
+        Self { controller, command: Command::new(7), trace: Vec::new(), q: Q0, qd: [0.0; 7], k: 0 }
+    }
+
+    pub fn t_s(&self) -> Real {
+        self.k as Real * CYCLE_S
+    }
+
+    /// One cycle with the given extras; the robot then moves to the command.
+    pub fn step_with(
+        &mut self,
+        vision: &[VisionMeasurement],
+        human: Option<&Human>,
+        tau: Option<&[Real]>,
+        plan: Option<PlanUpdate<'_>>,
+    ) -> Status {
+        let t_s = self.t_s();
+        let q = self.q;
+        let qd = self.qd;
+        let obs = Observation { t_s, q_rad: &q, qd_rad_s: &qd, tau_ext_n_m: tau, vision, human, new_plan: plan };
+        let status = self.controller.step(&obs, &mut self.command);
+        let c = &self.command;
+        self.q.copy_from_slice(&c.q_rad[..7]);
+        self.qd.copy_from_slice(&c.qd_rad_s[..7]);
+        let mut qdd = [0.0; 7];
+        qdd.copy_from_slice(&c.qdd_rad_s2[..7]);
+        self.trace.push(Row {
+            t_s,
+            status,
+            state: c.state,
+            mode: c.mode,
+            primitive: c.primitive,
+            q: self.q,
+            qd: self.qd,
+            qdd,
+            speed_factor: c.speed_factor,
+            clearance_m: c.clearance_m,
+            replan_requested: c.replan_requested,
+        });
+        self.k += 1;
+        status
+    }
+
+    pub fn step(&mut self) -> Status {
+        self.step_with(&[], None, None, None)
+    }
+
+    /// First row (from `from`) where `pred` holds.
+    pub fn first(&self, from: usize, pred: impl Fn(&Row) -> bool) -> Option<usize> {
+        self.trace.iter().skip(from).position(pred).map(|i| i + from)
+    }
+}
+
+/// Every command keeps the position, velocity, acceleration and jerk limits (jerk from the
+/// acceleration difference between cycles), and p, v, a are consistent between cycles.
+pub fn assert_limits(trace: &[Row], limits: &JointLimitSet) {
+    let slack = 1e-6;
+    for (k, row) in trace.iter().enumerate() {
+        for i in 0..7 {
+            assert!(
+                row.q[i] >= limits.position_min_rad[i] - 1e-9 && row.q[i] <= limits.position_max_rad[i] + 1e-9,
+                "cycle {k} joint {i}: position {}",
+                row.q[i]
+            );
+            assert!(
+                row.qd[i].abs() <= limits.velocity_max_rad_s[i] * (1.0 + slack),
+                "cycle {k} joint {i}: velocity {} over {}",
+                row.qd[i],
+                limits.velocity_max_rad_s[i]
+            );
+            assert!(
+                row.qdd[i].abs() <= limits.acceleration_max_rad_s2[i] * (1.0 + slack),
+                "cycle {k} joint {i}: acceleration {} over {}",
+                row.qdd[i],
+                limits.acceleration_max_rad_s2[i]
+            );
+            if k > 0 {
+                let prev = &trace[k - 1];
+                let jerk = (row.qdd[i] - prev.qdd[i]) / CYCLE_S;
+                assert!(
+                    jerk.abs() <= limits.jerk_max_rad_s3[i] * (1.0 + slack),
+                    "cycle {k} joint {i}: jerk {jerk} over {}",
+                    limits.jerk_max_rad_s3[i]
+                );
+                // Velocity is the integral of acceleration: |dv| <= amax * T.
+                assert!(
+                    (row.qd[i] - prev.qd[i]).abs() <= limits.acceleration_max_rad_s2[i] * CYCLE_S * (1.0 + slack),
+                    "cycle {k} joint {i}: velocity jump"
+                );
+            }
+        }
+    }
+}
+
+/// A small seeded generator (no dependency) for measurement noise.
+pub struct Lcg(pub u64);
+
+impl Lcg {
+    pub fn uniform(&mut self) -> Real {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (self.0 >> 11) as Real / (1u64 << 53) as Real
+    }
+    pub fn normal(&mut self) -> Real {
+        let u1 = self.uniform().max(1e-300);
+        let u2 = self.uniform();
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
+}
+
+/// A person standing at `x_m` in front of the robot, looking at the robot, with the right
+/// hand at `hand_m`.
+pub fn person(t_s: Real, x_m: Real, hand_m: Vec3) -> Human {
+    let head = Vec3::new(x_m, 0.0, 1.6);
+    let shoulder = Vec3::new(x_m, -0.2, 1.4);
+    let mut h = Human::new(t_s, head, Vec3::new(-1.0, 0.0, -0.5), shoulder);
+    let cap = |a: Vec3, b: Vec3, r: Real| BodyCapsule { a_in_base_m: a, b_in_base_m: b, radius_m: r };
+    h.push_capsule(cap(head, head, 0.11));
+    h.push_capsule(cap(Vec3::new(x_m, 0.0, 0.9), Vec3::new(x_m, 0.0, 1.4), 0.17));
+    let elbow = shoulder + (hand_m - shoulder) * 0.5 + Vec3::new(0.0, 0.0, -0.05);
+    h.push_capsule(cap(shoulder, elbow, 0.05));
+    h.push_capsule(cap(elbow, hand_m, 0.04));
+    h.push_capsule(cap(hand_m, hand_m, 0.045));
+    h
+}

@@ -1,0 +1,118 @@
+"""A simulated stereo camera that measures the object's position.
+
+At ``rate_hz`` the camera captures the object's true position, adds Gaussian noise (per axis,
+``position_noise_m``), and delivers the measurement ``latency_s`` later, stamped with its
+capture time. Nothing is delivered for captures inside a dropout window or while the line of
+sight is occluded (by the person's other arm or the robot's links); an outlier (a Poisson
+process at ``outliers_per_s``) replaces a measurement by one ``outlier_magnitude_m`` away in a
+random direction, as a stereo mismatch does.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from lissom.sim.geometry import norm, segment_distances
+from lissom.sim.scenario import VisionConfig
+
+__all__ = ["Capture", "Measurement", "StereoCamera"]
+
+F64 = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """One delivered measurement: capture time and measured position (robot base frame)."""
+
+    t_s: float
+    position: F64
+    outlier: bool
+
+
+@dataclass(frozen=True)
+class Capture:
+    """What happened at one capture instant (for the log): ``status`` is ``"measured"``,
+    ``"outlier"``, ``"dropout"`` or ``"occluded"``."""
+
+    t_s: float
+    status: str
+    truth: F64
+
+
+class StereoCamera:
+    """The camera of a scenario. Call :meth:`due` to learn whether a capture is due, then
+    :meth:`capture` with the truth and the occluders, and :meth:`deliver` every control cycle."""
+
+    def __init__(self, config: VisionConfig, seed: int) -> None:
+        self.config = config
+        self.position = np.array(config.camera_position, dtype=float)
+        self.period_s = 1.0 / config.rate_hz
+        self.next_capture_s = 0.0
+        self._rng = np.random.default_rng(seed + 7919)
+        self._queue: deque[tuple[float, Measurement]] = deque()
+        self.captures: list[Capture] = []
+        self.delivered: list[Measurement] = []
+
+    def due(self, t_s: float) -> bool:
+        return t_s + 1e-9 >= self.next_capture_s
+
+    def _in_dropout(self, t_s: float) -> bool:
+        return any(start <= t_s < end for start, end in self.config.dropouts)
+
+    def occluded(self, target: F64, occluders: list[tuple[F64, F64, float]]) -> bool:
+        """Whether any capsule ``(a, b, radius)`` cuts the line of sight to ``target``.
+
+        The last 3 cm before the target are ignored: the hand holding the object and the gripper
+        grasping it touch it without hiding its markers.
+        """
+        to_target = target - self.position
+        n = norm(to_target)
+        if n < 0.05:
+            return False
+        if not occluders:
+            return False
+        end = self.position + to_target * ((n - 0.03) / n)
+        a = np.array([o[0] for o in occluders])
+        b = np.array([o[1] for o in occluders])
+        r = np.array([o[2] for o in occluders])
+        k = len(occluders)
+        d = segment_distances(np.tile(self.position, (k, 1)), np.tile(end, (k, 1)), a, b)
+        return bool((d < r).any())
+
+    def capture(self, t_s: float, truth: F64, occluders: list[tuple[F64, F64, float]]) -> None:
+        """Capture at ``t_s`` (the simulation calls this when :meth:`due`)."""
+        self.next_capture_s += self.period_s
+        c = self.config
+        if self._in_dropout(t_s):
+            self.captures.append(Capture(t_s, "dropout", truth.copy()))
+            return
+        if c.occlusion and self.occluded(truth, occluders):
+            self.captures.append(Capture(t_s, "occluded", truth.copy()))
+            return
+        noisy = (
+            truth + self._rng.normal(0.0, c.position_noise_m, size=3)
+            if c.position_noise_m > 0
+            else truth.copy()
+        )
+        outlier = c.outliers_per_s > 0.0 and self._rng.random() < 1.0 - math.exp(
+            -c.outliers_per_s * self.period_s
+        )
+        if outlier:
+            direction = self._rng.normal(size=3)
+            direction /= norm(direction)
+            noisy = truth + c.outlier_magnitude_m * direction
+        self.captures.append(Capture(t_s, "outlier" if outlier else "measured", truth.copy()))
+        self._queue.append((t_s + c.latency_s, Measurement(t_s, noisy, outlier)))
+
+    def deliver(self, t_s: float) -> list[Measurement]:
+        """Measurements whose latency has passed by ``t_s``, oldest first."""
+        out: list[Measurement] = []
+        while self._queue and self._queue[0][0] <= t_s + 1e-9:
+            out.append(self._queue.popleft()[1])
+        self.delivered.extend(out)
+        return out

@@ -1,0 +1,656 @@
+"""What drives the arm in the simulation: any object with ``step(observation) -> command``.
+
+The simulation builds an :class:`Observation` every control cycle (everything in the arm's
+base frame ``arm``) and sends the :class:`Command`'s joint state to the servos. Two kinds of
+driver plug in:
+
+* :class:`ReactiveDriver`, built in: a small supervisor (approach by target tracking, grasp in
+  the object frame, hold, retreat; suspend when the person looks away or the target is lost,
+  stop when a body part comes too close or a joint torque says contact, give up when the hand
+  stays out of reach) over Cartesian IK and the joint-space jerk-limited generator. Its
+  options make the baselines: ``estimator="raw"`` tracks the raw vision without the Kalman
+  filter, ``target_motion="at_rest"`` replans to the target as if it were at rest each cycle
+  (servo-style smoothing).
+* :class:`ControllerDriver`, which adapts ``lissom.Controller`` (the project's reactive
+  controller) when the installed ``lissom`` has it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal, Protocol
+
+import numpy as np
+import numpy.typing as npt
+
+from lissom import IkError, otg, tracking
+from lissom.robot import Arm
+from lissom.sim.geometry import RobotCapsules, capsule_distances, norm
+
+__all__ = [
+    "Command",
+    "ControllerDriver",
+    "Driver",
+    "DriverConfig",
+    "Observation",
+    "PersonCapsule",
+    "ReactiveDriver",
+    "VisionMeasurement",
+    "make_driver",
+]
+
+F64 = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class VisionMeasurement:
+    """An object position measured by the camera, stamped with its capture time."""
+
+    t_s: float
+    position: F64
+
+
+@dataclass(frozen=True)
+class PersonCapsule:
+    """A part of the person's body; ``offering`` for the hand and forearm holding the object."""
+
+    name: str
+    a: F64
+    b: F64
+    radius_m: float
+    offering: bool
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What the arm's computer knows at ``t_s``. Positions in the ``arm`` frame (the LWR-IV's
+    base), joint values in rad, rad/s, N m."""
+
+    t_s: float
+    q: F64
+    qd: F64
+    tau_ext: F64
+    measurements: tuple[VisionMeasurement, ...]
+    head: F64
+    gaze: F64
+    person: tuple[PersonCapsule, ...]
+    grasped: bool
+    released: bool
+
+
+@dataclass
+class Command:
+    """The desired joint state for the next cycle, the gripper, and what the driver is doing."""
+
+    q: F64
+    qd: F64
+    qdd: F64
+    jerk: F64
+    gripper_closed: bool
+    state: str
+    mode: str
+    primitive: str
+    target_estimate: F64 | None = None
+    events: list[tuple[str, str]] = field(default_factory=list)
+
+
+class Driver(Protocol):
+    """Anything that turns an observation into a command once per control cycle."""
+
+    name: str
+
+    def step(self, observation: Observation) -> Command: ...
+
+
+@dataclass(frozen=True)
+class DriverConfig:
+    """Thresholds and limits of the built-in driver (SI units)."""
+
+    speed_scale: float = 0.6
+    """Fraction of the joint velocity/acceleration/jerk limits used near the person."""
+    stop_scale: float = 0.95
+    """Fraction of the limits used by a stop (the fastest stop within the limits)."""
+    approach_tilt_rad: float = 0.8
+    """The gripper's axis points this far down from horizontal (see :func:`tool_pose`)."""
+    pregrasp_offset_m: float = 0.12
+    pregrasp_tolerance_m: float = 0.03
+    grasp_tolerance_m: float = 0.012
+    grasp_speed_m_s: float = 0.12
+    look_away_rad: float = math.radians(40.0)
+    look_back_rad: float = math.radians(30.0)
+    stop_distance_m: float = 0.1
+    hand_clearance_m: float = 0.01
+    """The arm stops when it comes this close to the offering hand or forearm."""
+    resume_distance_m: float = 0.2
+    resume_after_s: float = 0.5
+    stop_lookahead_s: float = 0.25
+    torque_limit_nm: float = 15.0
+    lost_after_s: float = 0.4
+    unreachable_timeout_s: float = 3.0
+    measurement_noise_m: float = 0.005
+    process_noise: float = 0.02
+    synchronization: str = "none"
+    """Joint synchronization of the tracking OTG. With a moving target, time synchronization
+    makes joints with a short move wait by moving away and back; each joint on its own time
+    tracks without such detours."""
+    cartesian_max_velocity_m_s: float = 0.3
+    cartesian_max_acceleration_m_s2: float = 1.0
+    cartesian_max_jerk_m_s3: float = 5.0
+    reach_switch_m: float = 0.04
+    reach_switch_rad_s: float = 0.3
+    guard_resync_m: float = 0.06
+    """Segment 1 (joint move) hands over to target tracking this close to the pre-grasp point."""
+    ik_seed_q: tuple[float, ...] = (0.4, -0.4, 0.2, 1.2, -0.1, -0.9, 0.1)
+    """A second IK seed (arm reaching forward) for when the last solution is a bad start."""
+    guard_scale: float = 0.9
+    """Fraction of the joint limits the joint guard allows while tracking."""
+    home_q: tuple[float, ...] = (0.0, 0.0, 0.0, 1.9, 0.0, -1.2, 0.0)
+    """The folded, upright rest pose the arm starts from and returns to [rad]."""
+
+
+def tool_pose(point: F64, tcp_from_flange_m: float, tilt_rad: float) -> F64:
+    """``arm_from_flange`` (4, 4) that puts the tool point at ``point``, the gripper pointing
+    away from the arm's axis and ``tilt_rad`` down from horizontal, fingers either side (along
+    the horizontal ``y``) of an upright object.
+
+    Why tilted: a horizontal gripper at hand height puts the LWR's wrist near its singularity
+    (joint 6 near zero); about 45 degrees down keeps it well conditioned.
+    """
+    d = np.array([point[0], point[1], 0.0])
+    n = norm(d)
+    d = d / n if n > 1e-6 else np.array([1.0, 0.0, 0.0])
+    up = np.array([0.0, 0.0, 1.0])
+    z = math.cos(tilt_rad) * d - math.sin(tilt_rad) * up
+    y = np.array([-d[1], d[0], 0.0])  # up x d
+    x = np.cross(y, z)
+    pose = np.eye(4)
+    pose[:3, 0] = x
+    pose[:3, 1] = y
+    pose[:3, 2] = z
+    pose[:3, 3] = point - tcp_from_flange_m * z
+    return pose
+
+
+class _Estimator:
+    """The target's position and velocity from vision: Kalman-filtered or raw."""
+
+    def __init__(self, kind: Literal["kalman", "raw"], config: DriverConfig) -> None:
+        self.kind = kind
+        self.config = config
+        self.tracker = tracking.PositionTracker(
+            measurement_noise_m=config.measurement_noise_m,
+            process_noise=config.process_noise,
+            model="constant_velocity",
+            lost_after_s=config.lost_after_s,
+        )
+        self.last: VisionMeasurement | None = None
+
+    def update(self, measurements: tuple[VisionMeasurement, ...]) -> None:
+        for m in measurements:
+            if self.kind == "kalman":
+                self.tracker.update(m.t_s, m.position)
+            if self.last is None or m.t_s >= self.last.t_s:
+                self.last = m
+
+    def estimate(self, t_s: float) -> tuple[F64, F64] | None:
+        """``(position, velocity)`` at ``t_s``, or None while there is no usable target."""
+        if self.kind == "raw":
+            if self.last is None or t_s - self.last.t_s > self.config.lost_after_s:
+                return None
+            return self.last.position, np.zeros(3)
+        if self.tracker.status(t_s) != "tracking":
+            return None
+        p, v = self.tracker.predict(t_s)
+        return p, v
+
+
+class ReactiveDriver:
+    """The built-in stand-in controller; see the module docs. ``name`` labels it in reports."""
+
+    def __init__(
+        self,
+        arm: Arm,
+        *,
+        cycle_s: float,
+        tcp_from_flange_m: float,
+        config: DriverConfig | None = None,
+        estimator: Literal["kalman", "raw"] = "kalman",
+        target_motion: Literal["predicted", "at_rest"] = "predicted",
+        name: str = "reactive",
+    ) -> None:
+        self.arm = arm
+        self.name = name
+        self.cycle_s = cycle_s
+        self.config = config or DriverConfig()
+        self.tcp_from_flange_m = tcp_from_flange_m
+        self.target_motion = target_motion
+        self.estimator = _Estimator(estimator, self.config)
+        self.capsules = RobotCapsules(arm, tcp_from_flange_m)
+        limits = arm.joint_limits
+        self.vmax = np.asarray(limits["velocity_max"])
+        self.amax = np.asarray(limits["acceleration_max"])
+        self.jmax = np.asarray(limits["jerk_max"])
+        self.q_home = np.array(self.config.home_q, dtype=float)
+        self.generator = otg.Generator(dofs=arm.dofs, cycle_s=cycle_s)
+        self.grasp_generator = otg.Generator(dofs=1, cycle_s=cycle_s)
+        self.cart_generator = otg.Generator(dofs=3, cycle_s=cycle_s)
+        cc = self.config
+        self.cart_problem = otg.Problem(
+            current_position=np.zeros(3),
+            target_position=np.zeros(3),
+            max_velocity=np.full(3, cc.cartesian_max_velocity_m_s),
+            max_acceleration=np.full(3, cc.cartesian_max_acceleration_m_s2),
+            max_jerk=np.full(3, cc.cartesian_max_jerk_m_s3),
+            synchronization="none",
+        )
+        self.cartesian_active = False
+        s = self.config.speed_scale
+        self.problem = otg.Problem(
+            current_position=self.q_home,
+            target_position=self.q_home,
+            max_velocity=self.vmax * s,
+            max_acceleration=self.amax * s,
+            max_jerk=self.jmax * s,
+            synchronization=self.config.synchronization,
+        )
+        self.state = "waiting"
+        self.primitive = "reach"
+        self.mode = "target_tracking"
+        self.cmd_q = self.q_home.copy()
+        self.cmd_qd = np.zeros(arm.dofs)
+        self.cmd_qdd = np.zeros(arm.dofs)
+        self.q_ik_seed = self.q_home.copy()
+        self.grasp_offset = np.array([self.config.pregrasp_offset_m])
+        self.grasp_offset_rate = 0.0
+        self.grasp_problem = self._grasp_problem()
+        self.gripper_closed = False
+        self.gripper_closed_s = 0.0
+        self.suspend_cause = ""
+        self.clear_since_s: float | None = None
+        self.unreachable_since_s: float | None = None
+        self.started = False
+
+    # ---- helpers ----
+
+    def _grasp_problem(self) -> otg.Problem:
+        c = self.config
+        return otg.Problem(
+            current_position=[c.pregrasp_offset_m],
+            target_position=[0.0],
+            max_velocity=[c.grasp_speed_m_s],
+            max_acceleration=[0.5],
+            max_jerk=[5.0],
+        )
+
+    def _ik(self, point: F64, seed: F64) -> F64 | None:
+        try:
+            q = self.arm.ik(
+                tool_pose(point, self.tcp_from_flange_m, self.config.approach_tilt_rad),
+                seed,
+                position_tolerance_m=1e-4,
+                rotation_tolerance_rad=1e-3,
+                max_iterations=60,
+            )
+        except IkError:
+            return None
+        return np.asarray(q)
+
+    def tcp(self, q: F64) -> F64:
+        flange = self.arm.fk(q)
+        return flange[:3, 3] + self.tcp_from_flange_m * flange[:3, 2]
+
+    def _body_distance(self, obs: Observation) -> float:
+        """Smallest clearance from the arm (now and a little ahead) to the person: the surface
+        distance to the body, and to the offering hand and forearm minus ``hand_clearance_m``
+        added back to the stop distance (the arm must come close to those, but not touch)."""
+        c = self.config
+        now = self.capsules.at(self.cmd_q)
+        ahead = self.capsules.at(self.cmd_q + self.cmd_qd * c.stop_lookahead_s)
+        a0, a1, ar = (np.concatenate([x, y]) for x, y in zip(now, ahead, strict=True))
+        b0 = np.array([p.a for p in obs.person])
+        b1 = np.array([p.b for p in obs.person])
+        br = np.array([p.radius_m for p in obs.person])
+        d = capsule_distances(a0, a1, ar, b0, b1, br)
+        offering = np.array([p.offering for p in obs.person])
+        # The gripper (the last three capsules of each set) must reach the object just above
+        # the hand; the links behind it must not touch the hand or forearm.
+        k = len(now[2])
+        links = np.ones(2 * k, dtype=bool)
+        links[k - 3 : k] = False
+        links[2 * k - 3 :] = False
+        body = float(d[:, ~offering].min()) if (~offering).any() else math.inf
+        hand = float(d[links][:, offering].min()) if offering.any() else math.inf
+        # Express the hand clearance on the body's scale so one threshold decides.
+        return min(body, hand - c.hand_clearance_m + c.stop_distance_m)
+
+    def _set_limits(self, scale: float) -> None:
+        self.problem.max_velocity = self.vmax * scale
+        self.problem.max_acceleration = self.amax * scale
+        self.problem.max_jerk = self.jmax * scale
+
+    def _brake(self, scale: float) -> None:
+        p = self.problem
+        p.control_interface = "velocity"
+        self._set_limits(scale)
+        p.target_velocity = np.zeros(self.arm.dofs)
+        p.target_acceleration = np.zeros(self.arm.dofs)
+
+    def _flange_twist(self, point: F64, point_v: F64) -> F64:
+        """The flange twist (linear, angular; arm frame) that moves the tool point at
+        ``point_v``: the tool turns about z to keep pointing away from the arm's axis (see
+        :func:`tool_pose`), and the flange moves with the tool point minus that turn's lever."""
+        rho2 = point[0] ** 2 + point[1] ** 2
+        yaw_rate = (point[0] * point_v[1] - point[1] * point_v[0]) / max(rho2, 1e-9)
+        omega = np.array([0.0, 0.0, yaw_rate])
+        tool_z = tool_pose(point, 0.0, self.config.approach_tilt_rad)[:3, 2]
+        v_flange = point_v - np.cross(omega, self.tcp_from_flange_m * tool_z)
+        return np.concatenate([v_flange, omega])
+
+    def _unreachable(self, t: float, point: F64, events: list[tuple[str, str]]) -> None:
+        """No IK solution: hold still; after ``unreachable_timeout_s`` give up and go home."""
+        c = self.config
+        if self.unreachable_since_s is None:
+            self.unreachable_since_s = t
+            events.append(("unreachable", f"no IK solution for the tool at {np.round(point, 3).tolist()}"))
+        if t - self.unreachable_since_s > c.unreachable_timeout_s:
+            self.state = "aborted"
+            self.primitive = "retreat"
+            self.mode = "joint_move"
+            events.append(("abort", f"target out of reach for {c.unreachable_timeout_s:.1f} s: giving up"))
+            self._move_to(self.q_home, np.zeros(self.arm.dofs))
+            return
+        self._brake(c.speed_scale)
+        self.mode = "brake"
+
+    def _reachable(self, events: list[tuple[str, str]]) -> None:
+        if self.unreachable_since_s is not None:
+            events.append(("reachable", "IK solution found again"))
+            self.unreachable_since_s = None
+
+    def _sync_cartesian(self) -> None:
+        """Start the Cartesian trajectory from the tool point's commanded state."""
+        jac = self.arm.jacobian(self.cmd_q)
+        flange = self.arm.fk(self.cmd_q)
+        r = self.tcp_from_flange_m * flange[:3, 2]
+        v = jac[:3] @ self.cmd_qd + np.cross(jac[3:] @ self.cmd_qd, r)
+        cp = self.cart_problem
+        cp.current_position = flange[:3, 3] + r
+        cp.current_velocity = np.clip(v, -cp.max_velocity, cp.max_velocity)
+        cp.current_acceleration = np.zeros(3)
+        self.cart_generator.reset()
+
+    def _move_to(self, q_target: F64, qd_target: F64, scale: float | None = None) -> None:
+        p = self.problem
+        p.control_interface = "position"
+        self._set_limits(self.config.speed_scale if scale is None else scale)
+        p.target_position = q_target
+        # The target's joint velocity must be reachable within the limits used.
+        p.target_velocity = np.clip(qd_target, -0.9 * p.max_velocity, 0.9 * p.max_velocity)
+        p.target_acceleration = np.zeros(self.arm.dofs)
+
+    def _looking(self, obs: Observation, target: F64 | None) -> bool:
+        focus = target if target is not None else self.tcp(self.cmd_q)
+        to_focus = focus - obs.head
+        n = norm(to_focus)
+        if n < 1e-6:
+            return True
+        angle = math.acos(max(-1.0, min(1.0, float(obs.gaze @ to_focus) / n)))
+        threshold = self.config.look_back_rad if self.state == "suspended" else self.config.look_away_rad
+        return angle < threshold
+
+    # ---- the cycle ----
+
+    def step(self, obs: Observation) -> Command:
+        c = self.config
+        t = obs.t_s
+        events: list[tuple[str, str]] = []
+        if not self.started:
+            self.started = True
+            # Start from the measured state so the first command is continuous.
+            self.cmd_q = obs.q.copy()
+            self.cmd_qd = obs.qd.copy()
+            self.cmd_qdd = np.zeros(self.arm.dofs)
+            events.append(("start", f"driver {self.name}"))
+        self.estimator.update(obs.measurements)
+        est = self.estimator.estimate(t)
+        target_p = None if est is None else est[0]
+        target_v = np.zeros(3) if est is None or self.target_motion == "at_rest" else est[1]
+        grasp_point = None if target_p is None else target_p + np.array([0.0, 0.0, 0.02])
+
+        terminal = self.state in ("done", "aborted")
+        # ---- monitors: stop (collision predicted or detected), then suspend ----
+        if not terminal and self.primitive != "retreat":
+            distance = self._body_distance(obs)
+            torque = float(np.max(np.abs(obs.tau_ext)))
+            in_grasp = self.primitive in ("hold",) or self.gripper_closed
+            if self.state == "stopped":
+                if distance > c.resume_distance_m and torque < c.torque_limit_nm:
+                    self.clear_since_s = t if self.clear_since_s is None else self.clear_since_s
+                    if t - self.clear_since_s >= c.resume_after_s:
+                        self.state = "executing"
+                        events.append(("resume", f"clear of the person by {distance:.3f} m"))
+                else:
+                    self.clear_since_s = None
+            elif distance < c.stop_distance_m:
+                self.state = "stopped"
+                self.clear_since_s = None
+                events.append(("stop", f"collision predicted: {distance:.3f} m from the person"))
+            elif torque > c.torque_limit_nm and not in_grasp:
+                self.state = "stopped"
+                self.clear_since_s = None
+                events.append(("stop", f"collision detected: |tau_ext| {torque:.1f} N m"))
+            if self.state == "waiting" and target_p is not None:
+                self.state = "executing"
+                events.append(("target_acquired", f"object seen at {np.round(target_p, 3).tolist()}"))
+            if self.state in ("executing", "suspended") and self.primitive in ("reach", "approach", "grasp"):
+                cause = ""
+                if target_p is None:
+                    cause = "target lost by vision"
+                elif not self._looking(obs, target_p):
+                    cause = "person not looking"
+                if cause and self.state == "executing":
+                    self.state = "suspended"
+                    self.suspend_cause = cause
+                    events.append(("suspend", cause))
+                elif not cause and self.state == "suspended":
+                    self.state = "executing"
+                    events.append(("resume", f"after {self.suspend_cause}"))
+
+        # ---- the active primitive ----
+        tracking_now = self.state == "executing" and self.primitive in ("approach", "grasp", "hold")
+        if not tracking_now:
+            self.cartesian_active = False
+        if self.state == "stopped":
+            self.mode = "brake"
+            self._brake(c.stop_scale)
+        elif self.state in ("suspended", "waiting"):
+            self.mode = "brake"
+            self._brake(c.speed_scale)
+        elif self.state in ("done", "aborted") or self.primitive == "retreat":
+            self.mode = "joint_move"
+            self._move_to(self.q_home, np.zeros(self.arm.dofs))
+        else:
+            self._primitive_step(obs, t, target_p, target_v, grasp_point, events)
+
+        result = self.generator.update(self.problem)
+        if result.code < 0:
+            # Should not happen with validated input; brake rather than send a bad command.
+            events.append(("fault", f"OTG result {result.code}"))
+            self._brake(c.stop_scale)
+            result = self.generator.update(self.problem)
+        q, qd, qdd, jerk = result.new_position, result.new_velocity, result.new_acceleration, result.new_jerk
+        result.pass_to_input(self.problem)
+        self.cmd_q, self.cmd_qd, self.cmd_qdd = q, qd, qdd
+        if self.primitive == "retreat" and self.state == "executing" and result.finished:
+            self.state = "done"
+            self.primitive = "none"
+            events.append(("done", "back home with the object"))
+        if self.state == "aborted" and result.finished and self.primitive != "none":
+            self.primitive = "none"
+        return Command(
+            q=q,
+            qd=qd,
+            qdd=qdd,
+            jerk=jerk,
+            gripper_closed=self.gripper_closed,
+            state=self.state,
+            mode=self.mode,
+            primitive=self.primitive,
+            target_estimate=target_p,
+            events=events,
+        )
+
+    def _primitive_step(
+        self,
+        obs: Observation,
+        t: float,
+        target_p: F64 | None,
+        target_v: F64,
+        grasp_point: F64 | None,
+        events: list[tuple[str, str]],
+    ) -> None:
+        c = self.config
+        if self.primitive == "hold":
+            if obs.released:
+                self.primitive = "retreat"
+                self.mode = "joint_move"
+                events.append(("primitive", "hold -> retreat"))
+                self._move_to(self.q_home, np.zeros(self.arm.dofs))
+                return
+            if not obs.grasped and t - self.gripper_closed_s > 0.1:
+                self.gripper_closed = False
+                self.primitive = "approach"
+                self.grasp_offset = np.array([c.pregrasp_offset_m])
+                self.grasp_offset_rate = 0.0
+                events.append(("gripper_open", "grasp missed"))
+                events.append(("primitive", "hold -> approach"))
+        if grasp_point is None:
+            # Holding while vision is out: keep following the last commanded motion to rest.
+            self._brake(c.speed_scale)
+            self.mode = "brake"
+            return
+        approach_dir = tool_pose(grasp_point, 0.0, c.approach_tilt_rad)[:3, 2]
+        if self.primitive == "reach":
+            # Segment 1, in the robot frame: a joint-space move toward the pre-grasp point.
+            self.mode = "joint_move"
+            point = grasp_point - c.pregrasp_offset_m * approach_dir
+            q_target = self._ik(point, self.q_ik_seed)
+            if q_target is None:
+                q_target = self._ik(point, np.array(c.ik_seed_q))
+            if q_target is None:
+                self._unreachable(t, point, events)
+                return
+            self._reachable(events)
+            self.q_ik_seed = q_target
+            self._move_to(q_target, np.zeros(self.arm.dofs))
+            if (
+                norm(self.tcp(self.cmd_q) - point) < c.reach_switch_m
+                and norm(self.cmd_qd) < c.reach_switch_rad_s
+            ):
+                self.primitive = "approach"
+                events.append(("primitive", "reach -> approach"))
+            return
+        if self.primitive == "approach":
+            self.mode = "target_tracking"
+            offset = c.pregrasp_offset_m
+            offset_rate = 0.0
+        else:
+            self.mode = "object_frame"
+            if self.primitive == "grasp":
+                # The approach along the gripper's axis is a 1-D jerk-limited trajectory in the
+                # object frame: the offset from the object goes to zero.
+                r = self.grasp_generator.update(self.grasp_problem)
+                r.pass_to_input(self.grasp_problem)
+                self.grasp_offset = np.array(r.new_position)
+                self.grasp_offset_rate = float(r.new_velocity[0])
+            offset = float(self.grasp_offset[0])
+            offset_rate = self.grasp_offset_rate
+        point = grasp_point - offset * approach_dir
+        point_v = target_v - offset_rate * approach_dir
+        # Mode 1/2 in Cartesian space: a jerk-limited trajectory of the tool point from its
+        # commanded state to the moving target's position and velocity, one cycle of it per step.
+        # When the joint guard could not follow (a limit was reached), the Cartesian trajectory
+        # restarts from where the joints are, so the two never drift apart.
+        if (
+            not self.cartesian_active
+            or norm(self.cart_problem.current_position - self.tcp(self.cmd_q)) > c.guard_resync_m
+        ):
+            self._sync_cartesian()
+        cp = self.cart_problem
+        cp.target_position = point
+        cp.target_velocity = np.clip(point_v, -0.9 * cp.max_velocity, 0.9 * cp.max_velocity)
+        r = self.cart_generator.update(cp)
+        if r.code < 0:
+            events.append(("fault", f"Cartesian OTG result {r.code}"))
+            self._brake(c.speed_scale)
+            self.mode = "brake"
+            self.cartesian_active = False
+            return
+        p_cmd, v_cmd = r.new_position, r.new_velocity
+        q_target = self._ik(p_cmd, self.q_ik_seed)
+        if q_target is None:
+            self._unreachable(t, p_cmd, events)
+            self.cartesian_active = False
+            return
+        r.pass_to_input(cp)
+        self.cartesian_active = True
+        self._reachable(events)
+        self.q_ik_seed = q_target
+        qd_target, _ = self.arm.velocity_ik(q_target, self._flange_twist(p_cmd, v_cmd))
+        # The joint guard: the joint-space OTG follows the IK solution within the joint limits.
+        self._move_to(q_target, np.asarray(qd_target), scale=c.guard_scale)
+        tcp_now = self.tcp(self.cmd_q)
+        error = norm(tcp_now - point)
+        if self.primitive == "approach" and error < c.pregrasp_tolerance_m:
+            self.primitive = "grasp"
+            self.grasp_offset = np.array([c.pregrasp_offset_m])
+            self.grasp_offset_rate = 0.0
+            self.grasp_generator.reset()
+            self.grasp_problem = self._grasp_problem()
+            events.append(("primitive", "approach -> grasp"))
+        elif self.primitive == "grasp" and offset < 1e-4 and error < c.grasp_tolerance_m:
+            self.primitive = "hold"
+            self.gripper_closed = True
+            self.gripper_closed_s = t
+            events.append(("gripper_close", f"tool {error * 1000:.1f} mm from the grasp point"))
+            events.append(("primitive", "grasp -> hold"))
+
+
+class ControllerDriver:
+    """Adapter for ``lissom.Controller`` (the project's reactive controller), when installed."""
+
+    @staticmethod
+    def available() -> bool:
+        """Whether this build has a ``lissom.Controller`` this adapter can drive."""
+        return False
+
+    def __init__(self, arm: Arm, *, cycle_s: float, tcp_from_flange_m: float, name: str = "lissom") -> None:
+        import lissom
+
+        if not hasattr(lissom, "Controller"):
+            raise RuntimeError("this lissom build has no Controller; use the built-in driver")
+        raise NotImplementedError("ControllerDriver: adapter not written yet")
+
+    def step(self, observation: Observation) -> Command:  # pragma: no cover - see __init__
+        raise NotImplementedError
+
+
+def make_driver(
+    kind: str, arm: Arm, *, cycle_s: float, tcp_from_flange_m: float
+) -> ReactiveDriver | ControllerDriver:
+    """``"reactive"`` (built-in, Kalman + target velocity), ``"raw_vision"`` (no Kalman filter),
+    ``"servo"`` (target as if at rest every cycle), ``"lissom"`` (``lissom.Controller``)."""
+    if kind == "reactive":
+        return ReactiveDriver(arm, cycle_s=cycle_s, tcp_from_flange_m=tcp_from_flange_m, name="reactive")
+    if kind == "raw_vision":
+        return ReactiveDriver(
+            arm, cycle_s=cycle_s, tcp_from_flange_m=tcp_from_flange_m, estimator="raw", name="raw_vision"
+        )
+    if kind == "servo":
+        return ReactiveDriver(
+            arm, cycle_s=cycle_s, tcp_from_flange_m=tcp_from_flange_m, target_motion="at_rest", name="servo"
+        )
+    if kind == "lissom":
+        return ControllerDriver(arm, cycle_s=cycle_s, tcp_from_flange_m=tcp_from_flange_m)
+    raise ValueError(f"driver must be 'reactive', 'raw_vision', 'servo' or 'lissom', got {kind!r}")

@@ -1,0 +1,298 @@
+"""Hand-over scenarios: TOML files with a default for every key and strict validation.
+
+A scenario file has three tables, ``[run]``, ``[vision]`` and ``[human]``; every key is optional
+and documented in ``docs/scenarios.md``. Unknown tables or keys, values of the wrong type and
+impossible values raise :class:`ScenarioError` (a :class:`lissom.InvalidInputError`, so also a
+``ValueError``) whose message starts with the dotted key, e.g. ``vision.rate_hz``.
+
+Positions are in metres in the robot base frame: on the floor under the arm's pedestal, x
+forward, z up (see :mod:`lissom.sim.scene`).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tomllib
+from dataclasses import dataclass, field, fields
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from lissom import InvalidInputError
+
+__all__ = [
+    "HAND_MOTIONS",
+    "HumanConfig",
+    "RunConfig",
+    "Scenario",
+    "ScenarioError",
+    "VisionConfig",
+    "load_scenario",
+    "parse_scenario",
+    "shipped_scenario",
+    "shipped_scenarios",
+]
+
+HAND_MOTIONS = ("still", "sway", "reach", "random")
+
+
+class ScenarioError(InvalidInputError):
+    """A scenario file is malformed; ``key`` is the dotted key at fault (``""`` for the file)."""
+
+    def __init__(self, key: str, message: str) -> None:
+        super().__init__(f"{key}: {message}" if key else message)
+        self.key = key
+
+
+Window = tuple[float, float]
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """``[run]``: how long, how random, and the simulator's and controller's clocks."""
+
+    duration_s: float = 30.0
+    seed: int = 1
+    control_cycle_s: float = 0.01
+    physics_step_s: float = 0.002
+    video_fps: float = 20.0
+    baselines: bool = True
+
+
+@dataclass(frozen=True)
+class VisionConfig:
+    """``[vision]``: the simulated stereo camera that measures the object's position."""
+
+    rate_hz: float = 20.0
+    position_noise_m: float = 0.005
+    latency_s: float = 0.05
+    dropouts: tuple[Window, ...] = ((8.0, 9.0),)
+    outliers_per_s: float = 0.0
+    outlier_magnitude_m: float = 0.2
+    occlusion: bool = True
+    camera_position: tuple[float, float, float] = (0.2, -0.9, 1.6)
+
+
+@dataclass(frozen=True)
+class HumanConfig:
+    """``[human]``: where the person holds the object, how it moves, and what else they do."""
+
+    hand_start: tuple[float, float, float] = (0.6, 0.3, 0.9)
+    hand_motion: str = "sway"
+    hand_speed_m_s: float = 0.1
+    sway_amplitude_m: float = 0.08
+    reach_distance_m: float = 0.2
+    distractions: tuple[Window, ...] = ((12.0, 15.0),)
+    intrusions: tuple[Window, ...] = ()
+    release_delay_s: float = 0.3
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A whole scenario. ``name`` is the file's stem (``"default"`` for the built-in one)."""
+
+    name: str = "default"
+    run: RunConfig = field(default_factory=RunConfig)
+    vision: VisionConfig = field(default_factory=VisionConfig)
+    human: HumanConfig = field(default_factory=HumanConfig)
+
+    def with_overrides(self, *, seed: int | None = None, duration_s: float | None = None) -> Scenario:
+        """A copy with ``run.seed`` and/or ``run.duration_s`` replaced (validated)."""
+        run = self.run
+        if seed is not None:
+            _check_int("run.seed", seed, minimum=0)
+            run = _replace(run, seed=seed)
+        if duration_s is not None:
+            run = _replace(
+                run, duration_s=_check_float("run.duration_s", duration_s, 0.0, 3600.0, lo_open=True)
+            )
+        return Scenario(name=self.name, run=run, vision=self.vision, human=self.human)
+
+
+def _replace(obj: Any, **changes: Any) -> Any:
+    values = {f.name: getattr(obj, f.name) for f in fields(obj)}
+    values.update(changes)
+    return type(obj)(**values)
+
+
+# ---- checks: each returns the value converted to its Python type, or raises naming the key ----
+
+
+def _type_name(value: object) -> str:
+    return type(value).__name__
+
+
+def _check_float(key: str, value: object, lo: float, hi: float, *, lo_open: bool = False) -> float:
+    # bool is an int subclass in Python; `true` for a number is a mistake, not 1.0.
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ScenarioError(key, f"must be a number, got {_type_name(value)} {value!r}")
+    x = float(value)
+    if not math.isfinite(x):
+        raise ScenarioError(key, f"must be finite, got {x!r}")
+    if x < lo or (lo_open and x <= lo) or x > hi:
+        left = "(" if lo_open else "["
+        raise ScenarioError(key, f"must be in {left}{lo}, {hi}], got {x!r}")
+    return x
+
+
+def _check_int(key: str, value: object, *, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ScenarioError(key, f"must be an integer, got {_type_name(value)} {value!r}")
+    if value < minimum:
+        raise ScenarioError(key, f"must be >= {minimum}, got {value!r}")
+    return value
+
+
+def _check_bool(key: str, value: object) -> bool:
+    if not isinstance(value, bool):
+        raise ScenarioError(key, f"must be true or false, got {_type_name(value)} {value!r}")
+    return value
+
+
+def _check_point(key: str, value: object, lo: float, hi: float) -> tuple[float, float, float]:
+    if not isinstance(value, list) or len(value) != 3:
+        raise ScenarioError(key, f"must be a list of 3 numbers [x, y, z] in metres, got {value!r}")
+    x, y, z = (_check_float(f"{key}[{i}]", v, lo, hi) for i, v in enumerate(value))
+    return (x, y, z)
+
+
+def _check_windows(key: str, value: object) -> tuple[Window, ...]:
+    if not isinstance(value, list):
+        raise ScenarioError(key, f"must be a list of [start_s, end_s] windows, got {value!r}")
+    windows: list[Window] = []
+    for i, w in enumerate(value):
+        if not isinstance(w, list) or len(w) != 2:
+            raise ScenarioError(f"{key}[{i}]", f"must be a [start_s, end_s] pair, got {w!r}")
+        start = _check_float(f"{key}[{i}][0]", w[0], 0.0, 1e6)
+        end = _check_float(f"{key}[{i}][1]", w[1], 0.0, 1e6)
+        if end <= start:
+            raise ScenarioError(f"{key}[{i}]", f"end {end} s must be after start {start} s")
+        if windows and start < windows[-1][1]:
+            raise ScenarioError(f"{key}[{i}]", f"windows must be sorted and not overlap, got {w!r}")
+        windows.append((start, end))
+    return tuple(windows)
+
+
+def _parse_table(section: str, table: object, checks: dict[str, Any], defaults: Any) -> dict[str, Any]:
+    if not isinstance(table, dict):
+        raise ScenarioError(section, f"must be a table, got {_type_name(table)}")
+    out: dict[str, Any] = {}
+    for key, value in table.items():
+        if key not in checks:
+            known = ", ".join(sorted(checks))
+            raise ScenarioError(f"{section}.{key}", f"unknown key (known keys of [{section}]: {known})")
+        out[key] = checks[key](f"{section}.{key}", value)
+    return {f.name: out.get(f.name, getattr(defaults, f.name)) for f in fields(defaults)}
+
+
+def parse_scenario(data: dict[str, Any], *, name: str = "default") -> Scenario:
+    """Validate a decoded TOML document and fill in the defaults."""
+    known_sections = ("run", "vision", "human")
+    for section in data:
+        if section not in known_sections:
+            raise ScenarioError(section, f"unknown table (known: {', '.join(known_sections)})")
+    run = _parse_table(
+        "run",
+        data.get("run", {}),
+        {
+            "duration_s": lambda k, v: _check_float(k, v, 0.0, 3600.0, lo_open=True),
+            "seed": lambda k, v: _check_int(k, v, minimum=0),
+            "control_cycle_s": lambda k, v: _check_float(k, v, 0.001, 0.1),
+            "physics_step_s": lambda k, v: _check_float(k, v, 0.0005, 0.005),
+            "video_fps": lambda k, v: _check_float(k, v, 1.0, 60.0),
+            "baselines": _check_bool,
+        },
+        RunConfig(),
+    )
+    ratio = run["control_cycle_s"] / run["physics_step_s"]
+    if abs(ratio - round(ratio)) > 1e-6:
+        raise ScenarioError(
+            "run.control_cycle_s",
+            f"must be a whole multiple of run.physics_step_s ({run['physics_step_s']}), "
+            f"got {run['control_cycle_s']}",
+        )
+    vision = _parse_table(
+        "vision",
+        data.get("vision", {}),
+        {
+            "rate_hz": lambda k, v: _check_float(k, v, 0.0, 1000.0, lo_open=True),
+            "position_noise_m": lambda k, v: _check_float(k, v, 0.0, 0.5),
+            "latency_s": lambda k, v: _check_float(k, v, 0.0, 2.0),
+            "dropouts": _check_windows,
+            "outliers_per_s": lambda k, v: _check_float(k, v, 0.0, 1000.0),
+            "outlier_magnitude_m": lambda k, v: _check_float(k, v, 0.0, 5.0, lo_open=True),
+            "occlusion": _check_bool,
+            "camera_position": lambda k, v: _check_point(k, v, -10.0, 10.0),
+        },
+        VisionConfig(),
+    )
+    if vision["outliers_per_s"] > vision["rate_hz"]:
+        raise ScenarioError(
+            "vision.outliers_per_s",
+            f"cannot exceed vision.rate_hz ({vision['rate_hz']}), got {vision['outliers_per_s']}",
+        )
+
+    def check_motion(key: str, value: object) -> str:
+        if not isinstance(value, str) or value not in HAND_MOTIONS:
+            raise ScenarioError(key, f"must be one of {', '.join(map(repr, HAND_MOTIONS))}, got {value!r}")
+        return value
+
+    human = _parse_table(
+        "human",
+        data.get("human", {}),
+        {
+            "hand_start": lambda k, v: _check_point(k, v, -5.0, 5.0),
+            "hand_motion": check_motion,
+            "hand_speed_m_s": lambda k, v: _check_float(k, v, 0.0, 3.0),
+            "sway_amplitude_m": lambda k, v: _check_float(k, v, 0.0, 0.5),
+            "reach_distance_m": lambda k, v: _check_float(k, v, 0.0, 0.6),
+            "distractions": _check_windows,
+            "intrusions": _check_windows,
+            "release_delay_s": lambda k, v: _check_float(k, v, 0.0, 10.0),
+        },
+        HumanConfig(),
+    )
+    if not 0.2 <= human["hand_start"][2] <= 2.0:
+        raise ScenarioError(
+            "human.hand_start[2]",
+            f"the hand's height must be in [0.2, 2.0] m above the floor, got {human['hand_start'][2]}",
+        )
+    if math.hypot(human["hand_start"][0], human["hand_start"][1]) < 0.35:
+        raise ScenarioError(
+            "human.hand_start",
+            "the hand must be at least 0.35 m from the robot's axis (the person would stand inside "
+            f"the pedestal), got {list(human['hand_start'])}",
+        )
+    return Scenario(
+        name=name, run=RunConfig(**run), vision=VisionConfig(**vision), human=HumanConfig(**human)
+    )
+
+
+def load_scenario(path: str | os.PathLike[str]) -> Scenario:
+    """Read and validate a scenario TOML file; raise :class:`ScenarioError` naming the bad key."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as e:
+        raise ScenarioError("", f"cannot read scenario file {str(p)!r}: {e.strerror}") from e
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise ScenarioError("", f"{p}: not valid TOML: {e}") from e
+    return parse_scenario(data, name=p.stem)
+
+
+def shipped_scenarios() -> list[str]:
+    """Names of the scenarios shipped in ``lissom/sim/scenarios/``."""
+    folder = resources.files("lissom.sim") / "scenarios"
+    return sorted(f.name.removesuffix(".toml") for f in folder.iterdir() if f.name.endswith(".toml"))
+
+
+def shipped_scenario(name: str) -> Scenario:
+    """A shipped scenario by name (e.g. ``"nominal"``)."""
+    folder = resources.files("lissom.sim") / "scenarios"
+    entry = folder / f"{name}.toml"
+    if not entry.is_file():
+        raise ScenarioError("", f"no shipped scenario {name!r} (have: {', '.join(shipped_scenarios())})")
+    return parse_scenario(tomllib.loads(entry.read_text(encoding="utf-8")), name=name)

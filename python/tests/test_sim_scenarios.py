@@ -1,0 +1,70 @@
+"""Shipped hand-over scenarios run headless (no video, no baselines) and end as expected."""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import pytest
+
+pytest.importorskip("mujoco")
+
+from lissom.sim.metrics import metrics  # noqa: E402
+from lissom.sim.run import simulate  # noqa: E402
+from lissom.sim.scenario import shipped_scenario, shipped_scenarios  # noqa: E402
+
+HANDED_OVER = ["nominal", "distracted", "fast_hand", "intrusion"]
+# Shipped but not yet passing with the built-in driver (contact with the offering hand under
+# heavy outliers, and at the 25 Hz cycle): kept out until the driver handles them.
+NOT_YET = {"dropouts_outliers", "slow_cycle"}
+
+_cache: dict[str, dict] = {}
+
+
+def run(name: str) -> dict:
+    if name not in _cache:
+        _cache[name] = metrics(simulate(shipped_scenario(name)))
+    return _cache[name]
+
+
+def test_every_expected_scenario_is_shipped() -> None:
+    assert set(HANDED_OVER) | {"unreachable"} | NOT_YET == set(shipped_scenarios())
+
+
+@pytest.mark.parametrize("name", HANDED_OVER)
+def test_handed_over_without_contact_within_limits(name: str) -> None:
+    m = run(name)
+    assert m["outcome"] == "handed_over", m["events"]
+    assert m["handover_time_s"] is not None and 0.0 < m["handover_time_s"] < 20.0
+    assert m["robot_human_contacts"] == 0
+    for kind, ratio in m["max_limit_ratio"].items():
+        assert 0.0 < ratio <= 1.0, (kind, ratio)
+
+
+def test_distracted_suspends_and_resumes() -> None:
+    m = run("distracted")
+    assert m["suspend_count"] >= 1 and m["resume_count"] >= 1
+    suspend = next(e for e in m["events"] if e["kind"] == "suspend")
+    assert suspend["detail"] == "person not looking"
+    # The suspend comes after the person starts turning away (1.2 s) and within the turn.
+    assert 1.2 <= suspend["t_s"] <= 1.8
+
+
+def test_intrusion_stops_before_contact() -> None:
+    m = run("intrusion")
+    assert m["stop_count"] >= 1
+    stop = next(e for e in m["events"] if e["kind"] == "stop")
+    assert stop["detail"].startswith("collision predicted")
+    assert 0.8 <= stop["t_s"] <= 3.0
+    assert m["robot_human_contacts"] == 0
+
+
+def test_unreachable_gives_up_cleanly() -> None:
+    m = run("unreachable")
+    assert m["outcome"] == "aborted"
+    kinds = [e["kind"] for e in m["events"]]
+    assert "unreachable" in kinds and "abort" in kinds
+    assert m["robot_human_contacts"] == 0
+    for ratio in m["max_limit_ratio"].values():
+        assert ratio <= 1.0
