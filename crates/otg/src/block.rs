@@ -35,6 +35,12 @@ impl Feasible {
         Self { t_min, blocks: [(0.0, 0.0); MAX_BLOCKS], n_blocks: 0, known_to: Real::INFINITY }
     }
 
+    /// Whether every duration past some point is feasible (false when a last gap is open to
+    /// infinity).
+    pub fn reaches_infinity(&self) -> bool {
+        self.blocks[..self.n_blocks].iter().all(|&(_, r)| r.is_finite())
+    }
+
     /// Whether `t` lies in the feasible set; `None` above [`Feasible::known_to`].
     pub fn contains(&self, t: Real) -> Option<bool> {
         if t > self.known_to {
@@ -448,7 +454,15 @@ impl<'a> Scan<'a> {
             prev_ok = ok;
         }
         if !prev_ok {
-            enter(beyond_linear(problem, self.t_lin, slope_lo, slope_hi)?, &mut out, &mut open_block);
+            match beyond_linear(problem, self.t_lin, slope_lo, slope_hi) {
+                Some(t) => enter(t, &mut out, &mut open_block),
+                // No duration past the scan is feasible: the last gap never closes.
+                None if !out.t_min.is_nan() && open_block && out.n_blocks < MAX_BLOCKS => {
+                    out.blocks[out.n_blocks].1 = Real::INFINITY;
+                    out.n_blocks += 1;
+                }
+                None => return None,
+            }
         }
         if out.t_min.is_nan() {
             return None;

@@ -58,20 +58,36 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
             amin: input.amin(i),
             jerk: input.max_jerk[i],
         };
-        let brake = if velocity_interface { velocity_brake(a0, &lim) } else { position_brake(v0, a0, &lim) };
-        let after = brake.run(v0, a0);
-        let problem = DofProblem::new(
-            after.v,
-            after.a,
-            input.target_velocity[i],
-            input.target_acceleration[i],
-            input.target_position[i] - (p0 + after.p),
-            lim,
-            velocity_interface,
-        );
-        // Only the minimum is needed up front; gaps above it are looked up when a candidate
-        // duration lands beyond what this scan classified.
-        let feasible = analyze_until(&problem, true).ok_or(PlanError::ExtremalProfile { dof: i })?;
+        let (vf, af, pf) = (input.target_velocity[i], input.target_acceleration[i], input.target_position[i]);
+        let mut brake =
+            if velocity_interface { velocity_brake(a0, &lim) } else { position_brake(v0, a0, &lim) };
+        // A state inside the limits whose only fault is that a full-jerk stop would overshoot
+        // the velocity limit can still be on a valid way to its target (every state close to
+        // the end of a trajectory towards a target arriving with acceleration is such a
+        // state). Such a DoF plans without the brake when the durations it can then end in
+        // reach arbitrarily far (so that it can synchronize); otherwise it brakes first.
+        let mut direct = None;
+        if !brake.is_empty() && !velocity_interface && within_limits(v0, a0, &lim) {
+            let p = DofProblem::new(v0, a0, vf, af, pf - p0, lim, false);
+            if let Some(f) = analyze(&p).filter(|f| f.reaches_infinity()) {
+                direct = Some((p, f));
+            }
+        }
+        let (problem, feasible) = match direct {
+            Some(found) => {
+                brake = Shape::new();
+                found
+            }
+            None => {
+                let after = brake.run(v0, a0);
+                let p =
+                    DofProblem::new(after.v, after.a, vf, af, pf - (p0 + after.p), lim, velocity_interface);
+                // Only the minimum is needed up front; gaps above it are looked up when a
+                // candidate duration lands beyond what this scan classified.
+                let f = analyze_until(&p, true).ok_or(PlanError::ExtremalProfile { dof: i })?;
+                (p, f)
+            }
+        };
         let brake_s = brake.duration();
         trajectory.independent_min_durations_s[i] = brake_s + feasible.t_min;
         let at_rest_target = input.target_velocity[i] == 0.0 && input.target_acceleration[i] == 0.0;
@@ -161,6 +177,13 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
         return Err(PlanError::Duration { duration_s: trajectory.duration_s, max_s: tol::MAX_DURATION_S });
     }
     Ok(())
+}
+
+/// Velocity and acceleration within their limits (round-off allowed).
+fn within_limits(v: Real, a: Real, lim: &Limits) -> bool {
+    let v_eps = 1e-12 * (1.0 + lim.vmax.abs().max(lim.vmin.abs()));
+    let a_eps = 1e-12 * (1.0 + lim.amax.max(-lim.amin));
+    v <= lim.vmax + v_eps && v >= lim.vmin - v_eps && a <= lim.amax + a_eps && a >= lim.amin - a_eps
 }
 
 /// The first duration >= `t_main` that DoF `d` can end in, completing its analysis when the

@@ -246,6 +246,15 @@ fn three_ramps(t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) ->
     let j = lim.jerk;
     // Duration fixes ap - am = w; the velocity change fixes ap^2 - am^2 = k.
     let w = (j * t + a0 - af) / 2.0;
+    // At the shortest possible duration with af above a0 the profile is the direct ramp
+    // (w = 0 up to round-off, where k / w below would be noise).
+    if w.abs() <= 1e-12 * (1.0 + a0.abs() + af.abs()) {
+        if af < a0 {
+            return None;
+        }
+        let ramps = Ramps { t1: (af - a0) / j, h1: 0.0, t2: 0.0, h2: 0.0, t3: 0.0 };
+        return Some((ramps, af, af));
+    }
     if !(w > 0.0) {
         return None;
     }
