@@ -47,12 +47,16 @@ pub fn append_velocity_change(
     // Velocity gained by the direct ramp a0 -> a1.
     let direct = if a1 >= a0 { (a1 * a1 - a0 * a0) / (2.0 * j) } else { (a0 * a0 - a1 * a1) / (2.0 * j) };
     let half_sum_sq = (a0 * a0 + a1 * a1) / 2.0;
-    // At `dv == direct` the answer is the direct ramp, and just below it the valley profile
-    // is far longer (with a0, a1 > 0 a dip gains velocity until it goes negative). A state
+    // At `dv == direct` the answer is the direct ramp, and just off it the other shape can be
+    // far longer (with a0, a1 > 0 a dip gains velocity until it goes negative). A state
     // sampled on a trajectory that ends in a direct ramp sits on that edge up to round-off,
-    // so round-off must not push it over.
+    // so round-off must not push it to either side.
     let edge = 1e-13 * (1.0 + v0.abs() + v1.abs() + direct.abs());
-    if dv >= direct - edge {
+    if (dv - direct).abs() <= edge {
+        let sign = if a1 >= a0 { 1.0 } else { -1.0 };
+        return shape.push((a1 - a0).abs() / j, sign * j);
+    }
+    if dv >= direct {
         let peak = sqrt_pos(j * dv + half_sum_sq);
         if peak <= lim.amax {
             shape.push(((peak - a0) / j).max(0.0), j) && shape.push(((peak - a1) / j).max(0.0), -j)
