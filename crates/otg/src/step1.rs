@@ -162,11 +162,14 @@ fn accept(s: &Shape, t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limi
 }
 
 /// Small negative times from round-off are zero; clearly negative ones reject the case.
+/// States sampled from a trajectory carry its integration round-off, which near a profile's
+/// edge (a piece of zero length) shows up as piece times of about -1e-13; the end-state check
+/// in [`Ramps::value`] still bounds what the snapping costs.
 #[inline]
 fn time(x: Real, scale: Real) -> Option<Real> {
     if x >= 0.0 {
         Some(x)
-    } else if x >= -1e-13 * (1.0 + scale) {
+    } else if x >= -1e-11 * (1.0 + scale) {
         Some(0.0)
     } else {
         None
