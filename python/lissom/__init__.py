@@ -6,23 +6,31 @@ Subpackages:
 * :mod:`lissom.robot` -- robot models (KUKA LWR-IV, iiwa 7, URDF), FK, Jacobian and IK.
 * :mod:`lissom.frames` -- named transforms, SO(3)/SE(3), frame graph, motion in moving frames.
 * :mod:`lissom.tracking` -- Kalman filters for a target's position and pose.
+* :mod:`lissom.collision` -- arm, obstacles and person as capsules/boxes; distances, swept checks.
+* :mod:`lissom.planner` -- RRT-Connect joint-space paths and jerk-limited timing through them.
 
 Errors: every lissom error is a :class:`LissomError`. Bad input raises
 :class:`InvalidInputError`, which is also a :class:`ValueError`; a valid problem without a
 solution raises :class:`PlanningError`.
 """
 
-from lissom import frames, otg, robot, tracking
+from lissom import collision, controller, frames, otg, planner, robot, tracking
+from lissom.controller import Controller, ControllerConfig
 from lissom._native import IkError, InvalidInputError, LissomError, PlanningError, __version__
 
 __all__ = [
+    "Controller",
+    "ControllerConfig",
     "IkError",
     "InvalidInputError",
     "LissomError",
     "PlanningError",
     "__version__",
+    "collision",
+    "controller",
     "frames",
     "otg",
+    "planner",
     "robot",
     "tracking",
 ]

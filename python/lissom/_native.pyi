@@ -351,3 +351,189 @@ class PoseTracker:
     def gate_threshold(self) -> float: ...
     @property
     def model(self) -> _MotionModel: ...
+
+# ---- collision (crates/py/src/collision.rs) ------------------------------------------------
+
+HUMAN_JOINT_NAMES: Final[list[str]]
+BODY_PART_NAMES: Final[list[str]]
+DEFAULT_HUMAN_RADII: Final[list[float]]
+
+class CollisionWorld:
+    """The arm, static obstacles and a person; clearance and swept checks."""
+
+    def __init__(self, arm: object, world_from_base: npt.ArrayLike) -> None: ...
+    @property
+    def dofs(self) -> int: ...
+    @property
+    def obstacle_count(self) -> int: ...
+    @property
+    def self_collision_pairs(self) -> list[tuple[int, int]]: ...
+    def add_box(self, world_from_box: npt.ArrayLike, half_extents_m: npt.ArrayLike) -> int: ...
+    def add_capsule(self, a_in_world: npt.ArrayLike, b_in_world: npt.ArrayLike, radius_m: float) -> int: ...
+    def clear_obstacles(self) -> None: ...
+    def set_human(self, joints: npt.ArrayLike, radii: npt.ArrayLike) -> None: ...
+    def clear_human(self) -> None: ...
+    def human_capsules(self) -> list[tuple[str, _F64, _F64, float]]: ...
+    def clearance(self, q: npt.ArrayLike, *, check_self: bool = False) -> dict[str, dict[str, object] | None]: ...
+    def sweep_path(
+        self,
+        configurations: npt.ArrayLike,
+        *,
+        human_margin_m: float,
+        obstacle_margin_m: float,
+        self_margin_m: float | None = None,
+        max_bisections: int = 6,
+    ) -> dict[str, object]: ...
+    def sweep_trajectory(
+        self,
+        trajectory: object,
+        t_start_s: float,
+        horizon_s: float,
+        step_s: float,
+        *,
+        human_margin_m: float,
+        obstacle_margin_m: float,
+        self_margin_m: float | None = None,
+        human_speed_m_s: float = 0.0,
+        max_bisections: int = 6,
+    ) -> dict[str, object]: ...
+
+# ---- planner (crates/py/src/planner.rs) ----------------------------------------------------
+
+class PathPlanningError(LissomError):
+    """A valid planning request without a path."""
+
+class StartInCollisionError(PathPlanningError):
+    """The start configuration is closer than the margin to something (`violation`)."""
+
+    violation: dict[str, object]
+
+class GoalInCollisionError(PathPlanningError):
+    """The goal configuration is closer than the margin to something (`violation`)."""
+
+    violation: dict[str, object]
+
+class NoPathFoundError(PathPlanningError):
+    """No path within the iteration budget (`iterations`, `nodes`)."""
+
+    iterations: int
+    nodes: int
+
+class WaypointTrajectory:
+    """A jerk-limited trajectory through waypoints."""
+
+    @property
+    def duration_s(self) -> float: ...
+    @property
+    def dofs(self) -> int: ...
+    @property
+    def waypoint_times_s(self) -> _F64: ...
+    @property
+    def waypoint_velocities(self) -> _F64: ...
+    @property
+    def stops(self) -> int: ...
+    def sample(self, t_s: npt.ArrayLike) -> tuple[_F64, _F64, _F64]: ...
+
+def plan_path(
+    world: CollisionWorld,
+    start: npt.ArrayLike,
+    goal: npt.ArrayLike,
+    *,
+    seed: int,
+    max_iterations: int = 5000,
+    step_rad: float = 0.3,
+    shortcut_iterations: int = 200,
+    human_margin_m: float = 0.05,
+    obstacle_margin_m: float = 0.02,
+    self_margin_m: float | None = None,
+    max_bisections: int = 6,
+) -> _F64: ...
+def time_parameterize(
+    world: CollisionWorld,
+    path: npt.ArrayLike,
+    *,
+    pass_through: bool = True,
+    speed_scale: float = 1.0,
+    check_step_s: float = 0.05,
+    human_margin_m: float = 0.05,
+    obstacle_margin_m: float = 0.02,
+    self_margin_m: float | None = None,
+    max_bisections: int = 6,
+) -> WaypointTrajectory: ...
+
+# ---- controller (crates/py/src/controller.rs) ----------------------------------------------
+from collections.abc import Sequence  # noqa: E402
+from typing import Any  # noqa: E402
+
+class JointPlan:
+    @property
+    def duration_s(self) -> float: ...
+    @property
+    def n_pieces(self) -> int: ...
+    def sample(self, t_s: float) -> tuple[_F64, _F64, _F64]: ...
+
+class ControllerCommand:
+    q: _F64
+    qd: _F64
+    qdd: _F64
+    status: str
+    status_code: int
+    state: str
+    mode: str | None
+    primitive: int | None
+    last_event: tuple[float, str, int] | None
+    speed_factor: float
+    clearance_m: float
+    replan_requested: bool
+    target: _F64 | None
+    step_ns: int
+
+class Controller:
+    def __init__(
+        self,
+        robot: RobotModel,
+        q0: Sequence[float],
+        cycle_s: float = 0.01,
+        *,
+        cartesian_velocity_max_m_s: float | None = None,
+        cartesian_acceleration_max_m_s2: float | None = None,
+        cartesian_jerk_max_m_s3: float | None = None,
+        stop_clearance_m: float | None = None,
+        slow_clearance_m: float | None = None,
+        external_torque_n_m: Sequence[float] | None = None,
+        target_lost_s: float | None = None,
+        max_suspended_s: float | None = None,
+        max_primitive_s: float | None = None,
+        measurement_noise_m: float | None = None,
+        process_noise: float | None = None,
+    ) -> None: ...
+    def track(self, offset: npt.ArrayLike | None = None, stop_distance_m: float | None = None) -> None: ...
+    def plan_waypoints(self, waypoints: npt.ArrayLike, speed_fraction: float = 0.5) -> JointPlan: ...
+    def step(
+        self,
+        t_s: float,
+        q: Sequence[float],
+        qd: Sequence[float],
+        *,
+        tau_ext: Sequence[float] | None = None,
+        vision: Sequence[tuple[float, Sequence[float]]] | None = None,
+        human: dict[str, Any] | None = None,
+        new_plan: JointPlan | None = None,
+        plan_t1_s: float | None = None,
+        object_in_base: npt.ArrayLike | None = None,
+    ) -> ControllerCommand: ...
+    def reset(self) -> None: ...
+    @property
+    def status(self) -> str: ...
+    @property
+    def state(self) -> str: ...
+    @property
+    def mode(self) -> str | None: ...
+    @property
+    def active_primitive(self) -> int | None: ...
+    @property
+    def n_primitives(self) -> int: ...
+    @property
+    def last_event(self) -> tuple[float, str, int] | None: ...
+    def events(self) -> list[tuple[float, str, int]]: ...
+    def config(self) -> dict[str, Any]: ...

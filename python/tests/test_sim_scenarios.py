@@ -14,10 +14,7 @@ from lissom.sim.metrics import metrics  # noqa: E402
 from lissom.sim.run import simulate  # noqa: E402
 from lissom.sim.scenario import shipped_scenario, shipped_scenarios  # noqa: E402
 
-HANDED_OVER = ["nominal", "distracted", "fast_hand", "intrusion"]
-# Shipped but not yet passing with the built-in driver (contact with the offering hand under
-# heavy outliers, and at the 25 Hz cycle): kept out until the driver handles them.
-NOT_YET = {"dropouts_outliers", "slow_cycle"}
+HANDED_OVER = ["nominal", "distracted", "dropouts_outliers", "fast_hand", "intrusion", "slow_cycle"]
 
 _cache: dict[str, dict] = {}
 
@@ -29,7 +26,7 @@ def run(name: str) -> dict:
 
 
 def test_every_expected_scenario_is_shipped() -> None:
-    assert set(HANDED_OVER) | {"unreachable"} | NOT_YET == set(shipped_scenarios())
+    assert set(HANDED_OVER) | {"unreachable"} == set(shipped_scenarios())
 
 
 @pytest.mark.parametrize("name", HANDED_OVER)
@@ -49,6 +46,19 @@ def test_distracted_suspends_and_resumes() -> None:
     assert suspend["detail"] == "person not looking"
     # The suspend comes after the person starts turning away (1.2 s) and within the turn.
     assert 1.2 <= suspend["t_s"] <= 1.8
+
+
+def test_dropout_suspends_until_vision_is_back_and_outliers_are_rejected() -> None:
+    m = run("dropouts_outliers")
+    assert m["vision"]["outlier"] >= 10  # the scenario does throw outliers at the tracker
+    suspend = next(e for e in m["events"] if e["kind"] == "suspend")
+    resume = next(e for e in m["events"] if e["kind"] == "resume")
+    assert suspend["detail"] == "target lost by vision"
+    # Lost within the dropout (1.5-2.3 s, lost after 0.4 s without a measurement), back after it.
+    assert 1.5 < suspend["t_s"] < 2.3 < resume["t_s"] < 2.6
+    # The outliers (0.25 m off, 11 of them) do not pull the estimate: its error stays that of
+    # the noise (1.7 cm RMS with the outliers turned off).
+    assert m["tracking_error_m"]["rms"] < 0.025
 
 
 def test_intrusion_stops_before_contact() -> None:

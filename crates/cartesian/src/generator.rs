@@ -4,11 +4,15 @@
 //! the rotation chart at the current orientation, and returns the state one cycle along the new
 //! plan. Replanning every cycle costs one 6-DoF OTG solve and makes the output follow a target
 //! that moves or jumps with no extra logic; the output stays continuous in pose, twist and
-//! acceleration because every plan starts exactly at the current state. Nothing here allocates
+//! acceleration because every plan starts exactly at the current state. The axes of the
+//! rotation chart are carried along with each re-anchoring (`chart.rs`), so that the state one
+//! cycle leaves is inside the next cycle's boxes. Nothing here allocates
 //! (the trajectory buffer lives in the generator) or panics.
+use crate::chart::transported_axes;
 use crate::error::validate_limits;
 use crate::plan::{plan_into, CartesianTrajectory, Options};
-use crate::{CartesianError, CartesianLimits, CartesianState, Real, Vec3};
+use crate::{CartesianError, CartesianLimits, CartesianState, Real, Rotation, Vec3};
+use lissom_frames::so3;
 
 /// What one update produces.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -30,13 +34,20 @@ pub struct CartesianGenerator {
     limits: CartesianLimits,
     trajectory: CartesianTrajectory,
     previous_rotation_vector: Option<Vec3>,
+    /// Whether `trajectory` holds a plan (its anchor and axes are then the chart's history).
+    planned: bool,
 }
 
 impl CartesianGenerator {
     /// A generator with these limits (checked here and on every update).
     pub fn new(limits: CartesianLimits) -> Result<Self, CartesianError> {
         validate_limits(&limits)?;
-        Ok(Self { limits, trajectory: CartesianTrajectory::default(), previous_rotation_vector: None })
+        Ok(Self {
+            limits,
+            trajectory: CartesianTrajectory::default(),
+            previous_rotation_vector: None,
+            planned: false,
+        })
     }
 
     /// The limits.
@@ -71,7 +82,16 @@ impl CartesianGenerator {
         if !(cycle_s.is_finite() && cycle_s > 0.0) {
             return Err(CartesianError::CycleTime { value: cycle_s });
         }
-        let options = Options { horizon_s: cycle_s, prefer_current: true };
+        // The new chart's axes: the old ones turned by half the rotation from the old anchor
+        // to the current orientation (any axes are safe; these keep the state in its boxes).
+        let base_from_chart = if self.planned {
+            let old = self.trajectory.base_from_anchor();
+            let delta = so3::log(&(current.base_from_tool.rotation * old.inverse()));
+            transported_axes(self.trajectory.base_from_chart(), &delta)
+        } else {
+            Rotation::identity()
+        };
+        let options = Options { horizon_s: cycle_s, prefer_current: true, base_from_chart };
         let mut next = self.trajectory;
         plan_into(
             current,
@@ -82,6 +102,7 @@ impl CartesianGenerator {
             &mut next,
         )?;
         self.trajectory = next;
+        self.planned = true;
         self.previous_rotation_vector = Some(self.trajectory.target_rotation_vector());
         let duration_s = self.trajectory.duration_s();
         Ok(CartesianUpdate {

@@ -29,6 +29,7 @@
 
 pub mod allocation;
 pub mod anchor;
+pub mod chart;
 mod error;
 mod generator;
 mod plan;

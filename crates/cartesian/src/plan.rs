@@ -31,6 +31,7 @@ pub const TARGET_SHARE: Real = 0.98;
 const MIN_ROOM_SHARE: Real = 0.05;
 
 use crate::anchor::target_rotation_vector;
+use crate::chart::reanchor_margin;
 use crate::error::{validate_limits, validate_state, CURRENT, TARGET};
 use crate::rotation_rates::{
     acceleration_excess_coefficient, angular_from_rates, jerk_excess_coefficients, rates_from_angular,
@@ -44,6 +45,8 @@ use nalgebra::{Translation3, Unit};
 #[derive(Clone, Copy, Debug)]
 pub struct CartesianTrajectory {
     base_from_anchor: Rotation,
+    /// The axes the rotation-vector coordinates are expressed in (`chart.rs`).
+    base_from_chart: Rotation,
     relative: Trajectory,
     target_position: [Real; 6],
     target_velocity: [Real; 6],
@@ -55,6 +58,7 @@ impl Default for CartesianTrajectory {
     fn default() -> Self {
         Self {
             base_from_anchor: Rotation::identity(),
+            base_from_chart: Rotation::identity(),
             relative: Trajectory::new(),
             target_position: [0.0; 6],
             target_velocity: [0.0; 6],
@@ -79,7 +83,18 @@ impl CartesianTrajectory {
 
     /// The target rotation vector of this plan (base-frame axes, from the anchor) [rad].
     pub fn target_rotation_vector(&self) -> Vec3 {
-        Vec3::new(self.target_position[3], self.target_position[4], self.target_position[5])
+        self.base_from_chart
+            * Vec3::new(self.target_position[3], self.target_position[4], self.target_position[5])
+    }
+
+    /// The orientation the rotation chart of this plan is anchored at (its start orientation).
+    pub fn base_from_anchor(&self) -> &Rotation {
+        &self.base_from_anchor
+    }
+
+    /// The axes the plan's rotation-vector coordinates and their boxes are drawn in (`chart.rs`).
+    pub fn base_from_chart(&self) -> &Rotation {
+        &self.base_from_chart
     }
 
     /// Pose, twist and acceleration at `t_s` (clamped to >= 0) after the plan's start.
@@ -94,9 +109,10 @@ impl CartesianTrajectory {
             xd[i] = v + a * t + ed[i];
             xdd[i] = a + edd[i];
         }
-        let phi = Vec3::new(x[3], x[4], x[5]);
+        let u = &self.base_from_chart;
+        let phi = u * Vec3::new(x[3], x[4], x[5]);
         let (w, alpha) =
-            angular_from_rates(&phi, &Vec3::new(xd[3], xd[4], xd[5]), &Vec3::new(xdd[3], xdd[4], xdd[5]));
+            angular_from_rates(&phi, &(u * Vec3::new(xd[3], xd[4], xd[5])), &(u * Vec3::new(xdd[3], xdd[4], xdd[5])));
         let rotation = so3::exp(&phi) * self.base_from_anchor;
         CartesianState {
             base_from_tool: crate::Pose::from_parts(Translation3::new(x[0], x[1], x[2]), rotation),
@@ -116,6 +132,56 @@ pub(crate) struct Options {
     /// Online: the box always contains the current state (never leave the limits) and a target
     /// that does not fit next to it is clipped. Offline: a target outside the limits is an error.
     pub prefer_current: bool,
+    /// The axes the rotation coordinates and their boxes are drawn in (`chart.rs`): carried
+    /// along with the re-anchoring online, the base axes offline.
+    pub base_from_chart: Rotation,
+}
+
+/// One DoF's box (absolute limits of the tool's coordinate rate).
+#[derive(Clone, Copy, Debug)]
+struct AxisLimits {
+    velocity: Real,
+    acceleration: Real,
+    jerk: Real,
+}
+
+/// The relative velocity limits `(min, max)` of one DoF for a target predicted at velocity `vt`
+/// and constant acceleration `at` over the horizon `h`: the absolute box shifted by the target's
+/// velocity, narrowed so that the absolute motion `vt + at t + e'` stays in the box.
+///
+/// Online the narrowing also keeps the absolute *reach* `x' + max(x'', 0)^2 / 2j` (the velocity
+/// the tool still gains if it stops accelerating at full jerk) inside the box, so that whatever
+/// target the next cycle brings, predicting it at constant velocity is a problem whose start is
+/// inside its limits (then the relative box is the absolute one shifted by `vt`, and the
+/// relative reach is the absolute reach minus `vt`). The OTG keeps the relative reach under
+/// `max` (a jerk-limited motion above it would have to cross `max`); with `x'' = at + e''` and
+/// `e'' <= A - at`, `max(x'', 0)^2 <= max(e'', 0)^2 + at (2 A - at)` for `at >= 0` (and no more
+/// than `max(e'', 0)^2` for `at < 0`), so the shift by `at (2 A - at) / 2j` does it. Offline
+/// (no next cycle) the shift is the velocity gained ramping the target's acceleration itself
+/// down, `at^2 / 2j`.
+fn relative_velocity_limits(vt: Real, at: Real, axis: &AxisLimits, h: Real, online: bool) -> (Real, Real) {
+    let ramp = |a: Real| {
+        let a = a.max(0.0);
+        if online {
+            a * (2.0 * axis.acceleration - a) / (2.0 * axis.jerk)
+        } else {
+            a * a / (2.0 * axis.jerk)
+        }
+    };
+    let end = vt + at * h;
+    let hi = axis.velocity - (vt.max(end) + ramp(at));
+    let lo = -axis.velocity - (vt.min(end) - ramp(-at));
+    (lo, hi)
+}
+
+/// Whether a relative state (velocity `e`, acceleration `ea`) is one the OTG keeps inside
+/// `[lo, hi]` without braking: inside, and stopping its acceleration at full jerk `j` does not
+/// carry it past either limit (the OTG's own test, with its round-off allowance).
+fn starts_inside(e: Real, ea: Real, lo: Real, hi: Real, j: Real) -> bool {
+    let eps = 1e-12 * (1.0 + hi.abs().max(lo.abs()));
+    let up = e + ea.max(0.0).powi(2) / (2.0 * j);
+    let down = e - ea.min(0.0).powi(2) / (2.0 * j);
+    up <= hi + eps && down >= lo - eps
 }
 
 /// The acceleration and jerk budgets for the rotation-vector rates: the angular limits minus
@@ -230,32 +296,36 @@ pub(crate) fn plan_into(
     validate_state(target, &TARGET)?;
     let base_from_anchor = Unit::new_normalize(*current.base_from_tool.rotation.quaternion());
     let base_from_target = Unit::new_normalize(*target.base_from_tool.rotation.quaternion());
+    // The rotation coordinates are expressed in the chart axes `U` (`chart.rs`): `phi = U psi`.
+    let chart_from_base = options.base_from_chart.inverse();
 
     // Current coordinates: at the anchor, phi = 0 and the rates are w and dw/dt themselves.
     let (tw, ta) = (&current.twist_in_base, &current.acceleration_in_base);
     let p0 = current.base_from_tool.translation.vector;
-    let x0 = [p0.x, p0.y, p0.z, 0.0, 0.0, 0.0];
-    let v0 = [tw[0], tw[1], tw[2], tw[3], tw[4], tw[5]];
-    let a0 = [ta[0], ta[1], ta[2], ta[3], ta[4], ta[5]];
-
     let current_w = Vec3::new(tw[3], tw[4], tw[5]);
+    let (w0, alpha0) = (chart_from_base * current_w, chart_from_base * Vec3::new(ta[3], ta[4], ta[5]));
+    let x0 = [p0.x, p0.y, p0.z, 0.0, 0.0, 0.0];
+    let v0 = [tw[0], tw[1], tw[2], w0.x, w0.y, w0.z];
+    let a0 = [ta[0], ta[1], ta[2], alpha0.x, alpha0.y, alpha0.z];
+
     let phi_t = target_rotation_vector(&base_from_anchor, &base_from_target, previous, &current_w);
     let (gw, ga) = (&target.twist_in_base, &target.acceleration_in_base);
     let (phid_t, phidd_t) =
         rates_from_angular(&phi_t, &Vec3::new(gw[3], gw[4], gw[5]), &Vec3::new(ga[3], ga[4], ga[5]))
             .ok_or(CartesianError::NotFinite { field: TARGET_ROTATION, index: 0, value: phi_t.norm() })?;
+    let (psi_t, psid_t, psidd_t) = (chart_from_base * phi_t, chart_from_base * phid_t, chart_from_base * phidd_t);
     let pt = target.base_from_tool.translation.vector;
-    let xt = [pt.x, pt.y, pt.z, phi_t.x, phi_t.y, phi_t.z];
-    let mut vt = [gw[0], gw[1], gw[2], phid_t.x, phid_t.y, phid_t.z];
-    let mut at = [ga[0], ga[1], ga[2], phidd_t.x, phidd_t.y, phidd_t.z];
+    let xt = [pt.x, pt.y, pt.z, psi_t.x, psi_t.y, psi_t.z];
+    let mut vt = [gw[0], gw[1], gw[2], psid_t.x, psid_t.y, psid_t.z];
+    let mut at = [ga[0], ga[1], ga[2], psidd_t.x, psidd_t.y, psidd_t.z];
 
-    let theta_max = limits.max_angular_velocity_rad_s * options.horizon_s;
+    let h = options.horizon_s;
+    let theta_max = limits.max_angular_velocity_rad_s * h;
     let (w_max, alpha_max, zeta_max) = angular_budgets(limits, theta_max)?;
     let groups = [
         (0, limits.max_linear_velocity_m_s, limits.max_linear_acceleration_m_s2, limits.max_linear_jerk_m_s3),
         (3, w_max, alpha_max, zeta_max),
     ];
-    let h = options.horizon_s;
     let mut input = Input::new(6);
     // Phase: a rest-to-rest move (and any move collinear in the six coordinates) runs every
     // DoF on one scaled profile, a straight line in position and a fixed rotation axis;
@@ -289,57 +359,64 @@ pub(crate) fn plan_into(
         let weights = demand_weights(&dx, &dv, &da, a_max / j_max + v_max / a_max);
         // Online: the cube inside the ball, the same every cycle, so that the state the last
         // cycle produced is always inside this cycle's box (a box reshaped each cycle can leave
-        // the current state outside it, or leave an axis no room to move). Offline: the box
-        // shaped by the demand, time-optimal for straight-line moves under the norm limits.
+        // the current state outside it, or leave an axis no room to move); the angular cube is
+        // shrunk by the re-anchoring margin (`chart.rs`). Offline: the box shaped by the demand,
+        // time-optimal for straight-line moves under the norm limits.
         let chosen = if options.prefer_current {
-            AxisBoxes::isotropic(v_max, a_max, j_max)
+            let mut cube = AxisBoxes::isotropic(v_max, a_max, j_max);
+            if o == 3 {
+                let (mu_v, mu_a) = reanchor_margin(v_max, a_max, cube.acceleration[0], cube.jerk[0], h);
+                cube.velocity = cube.velocity.map(|l| l * (1.0 - mu_v));
+                cube.acceleration = cube.acceleration.map(|l| l * (1.0 - mu_a));
+            }
+            cube
         } else {
             shaped_boxes(&weights, &v0, &a0, &vt, &at, o, h, (v_max, a_max, j_max))
                 .unwrap_or(AxisBoxes::isotropic(v_max, a_max, j_max))
         };
         let (lv, la, lj) = (chosen.velocity, chosen.acceleration, chosen.jerk);
 
-        // Whatever part of the target does not fit its box is clipped:
-        // online the tool then follows as closely as the limits allow and converges over
-        // several cycles. Offline the shaped boxes always hold the target.
         for i in 0..3 {
             let d = o + i;
-            let reach = vt[d].abs().max((vt[d] + at[d] * h).abs()) + at[d] * at[d] / (2.0 * lj[i]);
-            // Clipped to leave MIN_ROOM_SHARE of the limit to catch up with; every box used
-            // online is at least that wide (shaped ones by construction, the cube by far).
+            let axis = AxisLimits { velocity: lv[i], acceleration: la[i], jerk: lj[i] };
+            // Whatever part of the target does not fit its box is clipped, leaving
+            // MIN_ROOM_SHARE of the limit to catch up with (every box used online is at least
+            // that wide: shaped ones by construction, the cube by far). Online the tool then
+            // follows as closely as the limits allow and converges over several cycles; offline
+            // the shaped boxes always hold the target.
             let (v_in, a_in) =
                 ((lv[i] - MIN_ROOM_SHARE * v_max).max(0.0), (la[i] - MIN_ROOM_SHARE * a_max).max(0.0));
-            if reach > v_in {
+            if vt[d].abs() > v_in {
                 vt[d] = vt[d].clamp(-v_in, v_in);
-                at[d] = 0.0;
                 limited = true;
             }
             if at[d].abs() > a_in {
                 at[d] = at[d].clamp(-a_in, a_in);
                 limited = true;
             }
-        }
-
-        for i in 0..3 {
-            let d = o + i;
-            // The target's velocity over the horizon, and on the side it accelerates toward the
-            // velocity the tool gains when it must later ramp that acceleration down at the
-            // jerk limit, so that a state left at the edge of the box with the target's
-            // acceleration can still stop accelerating inside the limit.
-            let (v_lo, v_hi) = {
-                let end = vt[d] + at[d] * h;
-                let ramp = at[d] * at[d] / (2.0 * lj[i]);
-                let (up, down) = if at[d] > 0.0 { (ramp, 0.0) } else { (0.0, ramp) };
-                (vt[d].min(end) - down, vt[d].max(end) + up)
-            };
+            let online = options.prefer_current;
+            let (lo, hi) = relative_velocity_limits(vt[d], at[d], &axis, h, online);
+            if hi < lv[i] - v_in
+                || lo > v_in - lv[i]
+                || (online && !starts_inside(v0[d] - vt[d], a0[d] - at[d], lo, hi, lj[i]))
+            {
+                // The target's acceleration leaves no room (it would carry the tool's velocity
+                // past the box within the cycle), or the current state could not follow the
+                // accelerating prediction without overshooting: predict this axis at constant
+                // velocity. Then the relative box is the absolute one shifted by `vt`, which
+                // holds every state the previous cycle can leave (`relative_velocity_limits`).
+                at[d] = 0.0;
+                limited = true;
+            }
+            let (lo, hi) = relative_velocity_limits(vt[d], at[d], &axis, h, online);
             input.current_position[d] = x0[d] - xt[d];
             input.current_velocity[d] = v0[d] - vt[d];
             input.current_acceleration[d] = a0[d] - at[d];
             input.target_position[d] = 0.0;
             input.target_velocity[d] = 0.0;
             input.target_acceleration[d] = 0.0;
-            input.max_velocity[d] = (lv[i] - v_hi).max(0.0);
-            min_v[d] = (-lv[i] - v_lo).min(0.0);
+            input.max_velocity[d] = hi.max(0.0);
+            min_v[d] = lo.min(0.0);
             input.max_acceleration[d] = la[i] - at[d];
             min_a[d] = -la[i] - at[d];
             input.max_jerk[d] = lj[i];
@@ -359,6 +436,7 @@ pub(crate) fn plan_into(
         lissom_otg::plan(&input, &mut out.relative)?;
     }
     out.base_from_anchor = base_from_anchor;
+    out.base_from_chart = options.base_from_chart;
     out.target_position = xt;
     out.target_velocity = vt;
     out.target_acceleration = at;
@@ -384,7 +462,7 @@ pub fn plan(
     limits: &CartesianLimits,
 ) -> Result<CartesianTrajectory, CartesianError> {
     let mut out = CartesianTrajectory::default();
-    let options = Options { horizon_s: 0.0, prefer_current: false };
+    let options = Options { horizon_s: 0.0, prefer_current: false, base_from_chart: Rotation::identity() };
     plan_into(current, target, limits, &options, None, &mut out)?;
     Ok(out)
 }

@@ -17,6 +17,22 @@ use std::f64::consts::PI;
 
 const CYCLE_S: Real = 0.01;
 
+/// Sub-samples per cycle at which the commanded motion is checked between cycle outputs.
+const SUBSAMPLES: usize = 10;
+
+/// Record the peaks of the plan the last update made, sampled densely over the cycle it is
+/// followed for (from its start state `current`), ending at the state the update returned.
+fn record_cycle(generator: &CartesianGenerator, current: &CartesianState, peaks: &mut Peaks) {
+    let l = *generator.limits();
+    let dt = CYCLE_S / SUBSAMPLES as Real;
+    let mut previous = *current;
+    for k in 1..=SUBSAMPLES {
+        let s = generator.trajectory().at(k as Real * dt);
+        peaks.record(&l, &s, Some((&previous, dt)));
+        previous = s;
+    }
+}
+
 /// Run the generator closed-loop toward a fixed target until it reports finished (plus a few
 /// cycles), recording peaks. Returns the final state and the number of cycles.
 fn run_to(
@@ -31,6 +47,7 @@ fn run_to(
     for cycle in 0..5000 {
         let update = generator.update(&current, target, CYCLE_S).expect("valid input");
         peaks.record(&l, &update.state, Some((&current, CYCLE_S)));
+        record_cycle(generator, &current, peaks);
         current = update.state;
         if update.finished {
             finished_for += 1;
@@ -82,8 +99,9 @@ fn reaches_a_static_target_pose_exactly() {
 #[test]
 fn online_output_holds_every_limit_toward_moving_and_jumping_targets() {
     // Random start states and targets that move (inside the limits) and jump every 0.4 s; the
-    // output is checked every cycle: speeds and accelerations as norms, jerk as the change of
-    // acceleration per cycle (the mean jerk over the cycle, bounded by its supremum).
+    // commanded motion is checked at every cycle output and at SUBSAMPLES points inside each
+    // cycle: speeds and accelerations as norms, jerk as the change of acceleration per sample
+    // interval (the mean jerk over it, bounded by its supremum).
     let mut rng = Rng::new(2);
     let l = limits();
     let mut peaks = Peaks::default();
@@ -100,6 +118,7 @@ fn online_output_holds_every_limit_toward_moving_and_jumping_targets() {
             }
             let update = generator.update(&current, &target, CYCLE_S).expect("valid");
             peaks.record(&l, &update.state, Some((&current, CYCLE_S)));
+            record_cycle(&generator, &current, &mut peaks);
             current = update.state;
         }
     }

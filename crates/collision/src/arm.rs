@@ -37,7 +37,8 @@ pub struct Arm {
 impl Arm {
     /// The arm of `model`, its base at `world_from_base`. Self-collision pairs default to
     /// every pair of links at least two joints apart that both have capsules (neighbours
-    /// touch at their joint by construction).
+    /// touch at their joint by construction) and that do not already touch at the zero
+    /// configuration (those touch by design; see [`Arm::set_self_collision_pairs`] to choose).
     ///
     /// # Errors
     /// [`CollisionError::TooManyCapsules`] above [`MAX_ARM_CAPSULES`], and
@@ -88,7 +89,42 @@ impl Arm {
         }
         arm.self_pairs = pairs;
         arm.n_self_pairs = n;
+        arm.drop_pairs_touching_at_zero();
         Ok(arm)
+    }
+
+    /// Drops the pairs that already touch at the zero configuration (clamped into the
+    /// limits): links two joints apart around a short link (the LWR-IV's wrist) overlap by
+    /// construction, and a pair that always collides would make every check fail.
+    fn drop_pairs_touching_at_zero(&mut self) {
+        let mut q = [0.0; MAX_DOFS];
+        for (qj, joint) in q.iter_mut().zip(self.model.joints()) {
+            *qj = 0.0f64.clamp(joint.limits.position_min_rad, joint.limits.position_max_rad);
+        }
+        let mut posed = PosedArm::new();
+        if self.pose(&q[..self.dofs()], &mut posed).is_err() {
+            return;
+        }
+        let capsules = posed.capsules();
+        let links = posed.capsule_links();
+        let mut kept = 0;
+        for p in 0..self.n_self_pairs {
+            let (a, b) = self.self_pairs[p];
+            let mut touching = false;
+            for (i, _) in links.iter().enumerate().filter(|(_, &l)| l == a) {
+                for (j, _) in links.iter().enumerate().filter(|(_, &l)| l == b) {
+                    touching |= crate::distance_capsule_capsule::signed_distance_capsule_capsule(
+                        &capsules[i],
+                        &capsules[j],
+                    ) <= 0.0;
+                }
+            }
+            if !touching {
+                self.self_pairs[kept] = (a, b);
+                kept += 1;
+            }
+        }
+        self.n_self_pairs = kept;
     }
 
     /// Replaces the self-collision link pairs (for example to drop pairs that the joint

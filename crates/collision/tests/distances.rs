@@ -354,3 +354,19 @@ fn sphere_next_to_a_box_and_inside_it() {
     let d = distance_capsule_box(&capsule([0.9, 0.2, -0.3], [0.9, 0.2, -0.3], 0.2), &unit_box());
     assert!((d.distance_m + 0.3).abs() < 1e-12, "{d:?}");
 }
+
+#[test]
+fn lwr4_default_self_pairs_skip_links_that_touch_by_design() {
+    let arm = lwr4_arm();
+    // Links 5 and 7 overlap around the 0.039 m link 6 in every configuration.
+    assert!(!arm.self_collision_pairs().contains(&(5, 7)));
+    assert!(arm.self_collision_pairs().contains(&(1, 3)) && arm.self_collision_pairs().contains(&(2, 7)));
+    let straight = distance_arm_self(&arm, &planar_posed(&arm, &[0.0; 7])).expect("pairs");
+    assert!(straight.distance_m > 0.0, "{straight:?}");
+    // Folding the elbow fully brings the forearm against the upper arm's pair partners.
+    let mut folded = [0.0; 7];
+    folded[3] = 2.09;
+    folded[1] = 1.0;
+    let folded = distance_arm_self(&arm, &planar_posed(&arm, &folded)).expect("pairs");
+    assert!(folded.distance_m < straight.distance_m, "{folded:?}");
+}

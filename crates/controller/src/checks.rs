@@ -16,7 +16,10 @@ impl Controller {
     /// initializes the commanded state from the measured one.
     pub(crate) fn check_observation(&mut self, obs: &Observation<'_>) -> Option<Status> {
         let n = self.model.dofs();
-        if obs.q_rad.len() != n || obs.qd_rad_s.len() != n || obs.tau_ext_n_m.is_some_and(|tau| tau.len() != n) {
+        if obs.q_rad.len() != n
+            || obs.qd_rad_s.len() != n
+            || obs.tau_ext_n_m.is_some_and(|tau| tau.len() != n)
+        {
             return Some(Status::FaultObservationShape);
         }
         let finite = obs.t_s.is_finite()
@@ -25,7 +28,9 @@ impl Controller {
             && obs.tau_ext_n_m.is_none_or(all_finite)
             && obs.vision.iter().all(|m| m.t_s.is_finite() && finite3(&m.object_in_base_m))
             && obs.human.is_none_or(|h| h.all_finite())
-            && obs.new_plan.is_none_or(|p| p.t1_s.is_finite() && p.object_in_base_m.as_ref().is_none_or(finite3));
+            && obs
+                .new_plan
+                .is_none_or(|p| p.t1_s.is_finite() && p.object_in_base_m.as_ref().is_none_or(finite3));
         if !finite {
             return Some(Status::FaultNonFinite);
         }

@@ -230,10 +230,16 @@ impl ControllerConfig {
         let t = &self.thresholds;
         positive("thresholds.stop_clearance_m", t.stop_clearance_m)?;
         if !(t.slow_clearance_m > t.stop_clearance_m) {
-            return Err(ConfigError::Range { field: "thresholds.slow_clearance_m", value: t.slow_clearance_m });
+            return Err(ConfigError::Range {
+                field: "thresholds.slow_clearance_m",
+                value: t.slow_clearance_m,
+            });
         }
         if !(t.min_speed_factor > 0.0 && t.min_speed_factor <= 1.0) {
-            return Err(ConfigError::Range { field: "thresholds.min_speed_factor", value: t.min_speed_factor });
+            return Err(ConfigError::Range {
+                field: "thresholds.min_speed_factor",
+                value: t.min_speed_factor,
+            });
         }
         positive("thresholds.reach_fraction", t.reach_fraction)?;
         positive("thresholds.plan_start_tolerance_rad", t.plan_start_tolerance_rad)?;
@@ -246,14 +252,20 @@ impl ControllerConfig {
         positive("time_law.rate_change_max_per_s", self.time_law.rate_change_max_per_s)?;
         positive("time_law.rate_jerk_max_per_s2", self.time_law.rate_jerk_max_per_s2)?;
         if !(self.suspend_limit_fraction > 0.0 && self.suspend_limit_fraction <= 1.0) {
-            return Err(ConfigError::Range { field: "suspend_limit_fraction", value: self.suspend_limit_fraction });
+            return Err(ConfigError::Range {
+                field: "suspend_limit_fraction",
+                value: self.suspend_limit_fraction,
+            });
         }
         if !(self.position_margin_rad >= 0.0) {
             return Err(ConfigError::Range { field: "position_margin_rad", value: self.position_margin_rad });
         }
         positive("cartesian_gain_per_s", self.cartesian_gain_per_s)?;
         if !(self.orientation_gain_per_s >= 0.0 && self.joint_centering_gain_per_s >= 0.0) {
-            return Err(ConfigError::Range { field: "orientation_gain_per_s", value: self.orientation_gain_per_s });
+            return Err(ConfigError::Range {
+                field: "orientation_gain_per_s",
+                value: self.orientation_gain_per_s,
+            });
         }
         self.costs.validate()?;
         Ok(())

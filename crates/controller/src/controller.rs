@@ -117,7 +117,10 @@ impl Controller {
         let (shoulder_in_base_m, reach_from_shoulder_m) = if joints.len() > 1 {
             let offset = joints[1].link_from_joint.translation.vector;
             let base_from_joint1 = joints[0].link_from_joint;
-            ((base_from_joint1 * joints[1].link_from_joint).translation.vector, model.reach_m() - offset.norm())
+            (
+                (base_from_joint1 * joints[1].link_from_joint).translation.vector,
+                model.reach_m() - offset.norm(),
+            )
         } else {
             (Vec3::zeros(), model.reach_m())
         };

@@ -90,7 +90,10 @@ impl CostConfig {
         positive("costs.comfort_height_sigma_m", self.comfort_height_sigma_m)?;
         positive("costs.looking_max_angle_rad", self.looking_max_angle_rad)?;
         if !(self.arm_comfort_fraction > 0.0 && self.arm_comfort_fraction < 1.0) {
-            return Err(ConfigError::Range { field: "costs.arm_comfort_fraction", value: self.arm_comfort_fraction });
+            return Err(ConfigError::Range {
+                field: "costs.arm_comfort_fraction",
+                value: self.arm_comfort_fraction,
+            });
         }
         if !(self.refresh_period_s >= 0.0) {
             return Err(ConfigError::Range { field: "costs.refresh_period_s", value: self.refresh_period_s });

@@ -16,6 +16,9 @@
 //!   checker and a planner; [`CapsuleClearance`] is a small built-in monitor.
 
 #![forbid(unsafe_code)]
+// `!(x > 0.0)` is how a check rejects NaN along with the out-of-range values; `x <= 0.0`
+// would let NaN through.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod checks;
 mod config;

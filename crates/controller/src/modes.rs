@@ -41,12 +41,14 @@ impl Controller {
     /// Compute and command the next cycle's joint state.
     pub(crate) fn move_one_cycle(&mut self, t_s: Real) -> Result<(), Status> {
         let suspend_fraction = self.config.suspend_limit_fraction;
-        let brake = |this: &mut Self, fraction: Real| this.guard.brake(fraction).map_err(|_| Status::FaultInternal);
+        let brake =
+            |this: &mut Self, fraction: Real| this.guard.brake(fraction).map_err(|_| Status::FaultInternal);
         match self.state {
             SupervisorState::Stopping => brake(self, 1.0),
-            SupervisorState::Stopped | SupervisorState::Idle | SupervisorState::Done | SupervisorState::Replanning => {
-                brake(self, suspend_fraction)
-            }
+            SupervisorState::Stopped
+            | SupervisorState::Idle
+            | SupervisorState::Done
+            | SupervisorState::Replanning => brake(self, suspend_fraction),
             SupervisorState::Suspended => {
                 // On a joint segment the time law brings the motion to rest on the path;
                 // elsewhere the guard stops gently and holds.
@@ -84,7 +86,8 @@ impl Controller {
             return;
         }
         let th = &self.config.thresholds;
-        let x = ((self.clearance_m - th.stop_clearance_m) / (th.slow_clearance_m - th.stop_clearance_m)).clamp(0.0, 1.0);
+        let x = ((self.clearance_m - th.stop_clearance_m) / (th.slow_clearance_m - th.stop_clearance_m))
+            .clamp(0.0, 1.0);
         let k = th.min_speed_factor + (1.0 - th.min_speed_factor) * x;
         // Quantized to 5% so that noise in the clearance does not re-plan the law every cycle.
         let k = ((k * 20.0).ceil() / 20.0).min(1.0);
@@ -118,8 +121,12 @@ impl Controller {
                     StopCondition::WithinDistance { distance_m, .. } => {
                         let mut end = self.reference;
                         self.main.sample(t_end_s, &mut end);
-                        let a = self.model.base_from_flange(&end.q[..n]).map_err(|_| Status::FaultInternal)?;
-                        let b = self.model.base_from_flange(&self.guard.state().q[..n]).map_err(|_| Status::FaultInternal)?;
+                        let a =
+                            self.model.base_from_flange(&end.q[..n]).map_err(|_| Status::FaultInternal)?;
+                        let b = self
+                            .model
+                            .base_from_flange(&self.guard.state().q[..n])
+                            .map_err(|_| Status::FaultInternal)?;
                         (a.translation.vector - b.translation.vector).norm() < distance_m
                     }
                     StopCondition::Never => false,
@@ -129,7 +136,10 @@ impl Controller {
                 let primitive = self.primitives[index];
                 let Some(target) = self.target_motion(&primitive, t_s + cycle) else {
                     // No estimate (the suspend monitor reacts next cycle): hold gently.
-                    return self.guard.brake(self.config.suspend_limit_fraction).map_err(|_| Status::FaultInternal);
+                    return self
+                        .guard
+                        .brake(self.config.suspend_limit_fraction)
+                        .map_err(|_| Status::FaultInternal);
                 };
                 self.target_in_base_m = Some(target.position_m);
                 let tool = self.tool_state()?;
@@ -169,7 +179,10 @@ impl Controller {
                     TaskFrame::Robot => FrameMotion::at_rest(FramePose::identity()),
                     TaskFrame::Object { base_from_object } => {
                         let Ok(estimate) = self.tracker.predict(t_s + cycle) else {
-                            return self.guard.brake(self.config.suspend_limit_fraction).map_err(|_| Status::FaultInternal);
+                            return self
+                                .guard
+                                .brake(self.config.suspend_limit_fraction)
+                                .map_err(|_| Status::FaultInternal);
                         };
                         let mut m = FrameMotion::at_rest(FramePose::from_parts(
                             Translation3::from(estimate.position_m),
@@ -182,7 +195,12 @@ impl Controller {
                 };
                 let desired = point_in_parent(&frame_motion, &relative);
                 let tool = self.tool_state()?;
-                self.cartesian_to_joint(&tool, &desired, &frame_motion.angular_velocity_rad_s, &base_from_tool)?;
+                self.cartesian_to_joint(
+                    &tool,
+                    &desired,
+                    &frame_motion.angular_velocity_rad_s,
+                    &base_from_tool,
+                )?;
                 match stop {
                     StopCondition::SegmentEnd => s >= duration,
                     StopCondition::WithinDistance { distance_m, .. } => {
@@ -286,7 +304,8 @@ impl Controller {
         if angular.norm() > wmax {
             angular *= wmax / angular.norm();
         }
-        let linear = desired.velocity_m_s + (desired.position_m - tool.position_m) * self.config.cartesian_gain_per_s;
+        let linear =
+            desired.velocity_m_s + (desired.position_m - tool.position_m) * self.config.cartesian_gain_per_s;
         let twist = Vector6::new(linear.x, linear.y, linear.z, angular.x, angular.y, angular.z);
         let fail = |_: lissom_kinematics::InputError| Status::FaultInternal;
         let mut qd = [0.0; MAX_JOINTS];
@@ -300,7 +319,9 @@ impl Controller {
             0.0,
         );
         let mut qdd = [0.0; MAX_JOINTS];
-        self.ik.joint_acceleration(&self.model, &state.q[..n], &state.qd[..n], &acceleration, &mut qdd[..n]).map_err(fail)?;
+        self.ik
+            .joint_acceleration(&self.model, &state.q[..n], &state.qd[..n], &acceleration, &mut qdd[..n])
+            .map_err(fail)?;
         self.guard.track_velocity(&qd[..n], &qdd[..n]).map_err(|_| Status::FaultInternal)
     }
 }

@@ -11,7 +11,7 @@ use crate::trajectory::{JointState, JointTrajectory};
 /// Geometric clearance between the arm and the person (and static obstacles).
 ///
 /// Called every cycle: implementations must not allocate or panic in these methods.
-pub trait ClearanceMonitor: Send {
+pub trait ClearanceMonitor: Send + Sync {
     /// The person moved (called at most at the cost-map refresh rate).
     fn set_human(&mut self, human: &Human);
     /// The person is no longer perceived.
@@ -148,7 +148,8 @@ mod tests {
     fn segment_distance_known_cases() {
         let v = Vec3::new;
         // Crossing perpendicular segments 1 apart in z.
-        let d = segment_distance(&v(-1.0, 0.0, 0.0), &v(1.0, 0.0, 0.0), &v(0.0, -1.0, 1.0), &v(0.0, 1.0, 1.0));
+        let d =
+            segment_distance(&v(-1.0, 0.0, 0.0), &v(1.0, 0.0, 0.0), &v(0.0, -1.0, 1.0), &v(0.0, 1.0, 1.0));
         assert!((d - 1.0).abs() < 1e-12);
         // Parallel, overlapping, 0.5 apart.
         let d = segment_distance(&v(0.0, 0.0, 0.0), &v(1.0, 0.0, 0.0), &v(0.5, 0.5, 0.0), &v(2.0, 0.5, 0.0));

@@ -21,7 +21,12 @@ pub(crate) struct TargetMotion {
 
 impl Controller {
     /// The trigger of this cycle, if any.
-    pub(crate) fn monitor_events(&mut self, obs: &Observation<'_>, t_s: Real, plan_accepted: bool) -> Option<Trigger> {
+    pub(crate) fn monitor_events(
+        &mut self,
+        obs: &Observation<'_>,
+        t_s: Real,
+        plan_accepted: bool,
+    ) -> Option<Trigger> {
         self.update_clearance();
         let mut torque_joint = None;
         if let Some(tau) = obs.tau_ext_n_m {
@@ -110,7 +115,9 @@ impl Controller {
         let horizon_s = self.guard.stop_time_s(1.0).max(0.2) + self.config.cycle_s;
         let mut ahead = now;
         let mut on_path = false;
-        if let Some(Segment::Joint { t_start_s, t_end_s }) = self.active_primitive().map(|i| self.primitives[i].segment) {
+        if let Some(Segment::Joint { t_start_s, t_end_s }) =
+            self.active_primitive().map(|i| self.primitives[i].segment)
+        {
             let (s, rate, _) = self.law.state();
             let mut sample = JointState::zero();
             self.main.sample((t_start_s + s + rate * horizon_s).min(t_end_s), &mut sample);
@@ -137,10 +144,7 @@ impl Controller {
             _ => Vec3::zeros(),
         };
         match primitive.frame {
-            TaskFrame::Robot => Some(TargetMotion {
-                position_m: point,
-                velocity_m_s: Vec3::zeros(),
-            }),
+            TaskFrame::Robot => Some(TargetMotion { position_m: point, velocity_m_s: Vec3::zeros() }),
             TaskFrame::Object { base_from_object } => {
                 let estimate = self.tracker.predict(t_s).ok()?;
                 Some(TargetMotion {

@@ -44,6 +44,9 @@ pub enum TaskFrame {
 }
 
 /// The trajectory part of a primitive.
+// The Cartesian variant holds a whole fixed-capacity trajectory (about 16 kB) so that a
+// primitive is plain data that never allocates; boxing it would allocate per task.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Segment {
     /// The part `[t_start_s, t_end_s]` of the loaded main joint trajectory.

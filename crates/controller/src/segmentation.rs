@@ -188,11 +188,5 @@ pub fn segment_main_trajectory(
         mode: Mode::TrajectoryTracking,
         stop: StopCondition::SegmentEnd,
     });
-    Ok(Cuts {
-        cut1_s,
-        cut2_s,
-        cut1_in_base_m: p1,
-        cut2_in_base_m: p2,
-        n_primitives: out.len(),
-    })
+    Ok(Cuts { cut1_s, cut2_s, cut1_in_base_m: p1, cut2_in_base_m: p2, n_primitives: out.len() })
 }

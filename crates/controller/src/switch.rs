@@ -11,10 +11,10 @@
 use lissom_math::Real;
 
 use crate::controller::{Controller, PendingSwitch};
+use crate::costmap::CostKind;
 use crate::events::EventKind;
 use crate::io::{PlanUpdate, Status};
 use crate::primitive::{ControlPrimitive, CostMonitor, Mode, Segment, StopCondition, TaskFrame};
-use crate::costmap::CostKind;
 use crate::segmentation::segment_main_trajectory;
 use crate::supervisor::SupervisorState;
 use crate::trajectory::{JointState, MAX_PIECES};
@@ -74,7 +74,10 @@ impl Controller {
         }
         let holding = matches!(
             self.state,
-            SupervisorState::Idle | SupervisorState::Done | SupervisorState::Replanning | SupervisorState::Suspended
+            SupervisorState::Idle
+                | SupervisorState::Done
+                | SupervisorState::Replanning
+                | SupervisorState::Suspended
         ) && self.guard.at_rest();
         if holding {
             return (t1_s, now);
@@ -84,7 +87,9 @@ impl Controller {
             return (t_s, now);
         }
         if self.state == SupervisorState::Executing {
-            if let Some(Segment::Joint { t_start_s, t_end_s }) = self.active_primitive().map(|i| self.primitives[i].segment) {
+            if let Some(Segment::Joint { t_start_s, t_end_s }) =
+                self.active_primitive().map(|i| self.primitives[i].segment)
+            {
                 let (s, rate, rate_dot) = self.law.state_after(t1_s - t_s);
                 if t_start_s + s <= t_end_s {
                     let mut predicted = JointState::zero();
@@ -137,7 +142,11 @@ impl Controller {
             self.primitives.clear();
             self.primitives.push(ControlPrimitive {
                 segment: Segment::Joint { t_start_s: 0.0, t_end_s: self.main.duration_s() },
-                cost: CostMonitor { kind: CostKind::Combined, threshold: Real::INFINITY, require_looking: false },
+                cost: CostMonitor {
+                    kind: CostKind::Combined,
+                    threshold: Real::INFINITY,
+                    require_looking: false,
+                },
                 frame: TaskFrame::Robot,
                 mode: Mode::TrajectoryTracking,
                 stop: StopCondition::SegmentEnd,

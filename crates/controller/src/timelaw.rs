@@ -56,8 +56,11 @@ impl TimeLaw {
     /// `(s, k, dk/dt)` `dt_s` from now, if the target does not change.
     pub fn state_after(&self, dt_s: Real) -> (Real, Real, Real) {
         if self.trajectory.dofs() == 0 {
-            let (s, k, dk) =
-                (self.input.current_position[0], self.input.current_velocity[0], self.input.current_acceleration[0]);
+            let (s, k, dk) = (
+                self.input.current_position[0],
+                self.input.current_velocity[0],
+                self.input.current_acceleration[0],
+            );
             return (s + k * dt_s, k, dk);
         }
         let (s, k, dk, _) = self.trajectory.profile(0).at(self.elapsed_s + dt_s);
@@ -127,7 +130,7 @@ mod tests {
         }
         let (s1, k1, _) = law.state();
         law.advance(1.0);
-        assert_eq!(k1, 0.0);
+        assert!(k1.abs() < 1e-12, "speed factor {k1} after the stop");
         assert!((law.state().0 - s1).abs() < 1e-12);
     }
 }

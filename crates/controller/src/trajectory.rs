@@ -261,7 +261,10 @@ impl JointTrajectory {
                 }
                 let ext = piece.position_extrema(i);
                 if ext.min < limits.position_min_rad[i] || ext.max > limits.position_max_rad[i] {
-                    return Some((i, (limits.position_min_rad[i] - ext.min).max(ext.max - limits.position_max_rad[i])));
+                    return Some((
+                        i,
+                        (limits.position_min_rad[i] - ext.min).max(ext.max - limits.position_max_rad[i]),
+                    ));
                 }
             }
         }
@@ -270,7 +273,11 @@ impl JointTrajectory {
 
     /// Re-plan the first piece from `start` to the first piece's end state (same limits
     /// fraction as `limits`), so the trajectory begins exactly at `start`. Does not allocate.
-    pub(crate) fn replan_first_from(&mut self, start: &JointState, limits: &JointLimitSet) -> Result<(), PlanError> {
+    pub(crate) fn replan_first_from(
+        &mut self,
+        start: &JointState,
+        limits: &JointLimitSet,
+    ) -> Result<(), PlanError> {
         let Some(first) = self.pieces.first() else {
             return Ok(());
         };

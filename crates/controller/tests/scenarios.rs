@@ -1,6 +1,8 @@
 //! Scenario tests at the controller's boundary: a scripted observation stream in, a trace of
 //! states, events and commands out, checked against stated expectations.
 
+#![allow(clippy::needless_range_loop)] // joint loops read clearer with the index
+
 mod common;
 
 use common::*;
@@ -20,7 +22,7 @@ impl MovingTarget {
     }
     /// The measurements that arrive in cycle `k` (one every 5 cycles).
     fn measurements(&mut self, k: u64) -> Vec<VisionMeasurement> {
-        if k % 5 != 0 {
+        if !k.is_multiple_of(5) {
             return Vec::new();
         }
         let t_capture = k as Real * CYCLE_S - 0.05;
@@ -106,7 +108,9 @@ fn suspends_in_the_cycle_the_person_looks_away_and_resumes_when_they_look_back()
         assert!(r.qd.iter().all(|v| v.abs() < 1e-6), "moving at {} while suspended", r.t_s);
     }
     let log: Vec<Event> = run.controller.events().iter().copied().collect();
-    assert!(log.iter().any(|e| e.kind == EventKind::Suspended && e.detail == SuspendCause::NotLooking as i32));
+    assert!(log
+        .iter()
+        .any(|e| e.kind == EventKind::Suspended && e.detail == SuspendCause::NotLooking as i32));
     assert!(log.iter().any(|e| e.kind == EventKind::Resumed && (e.t_s - 2.0).abs() < 1e-9));
     // After resuming it tracks again: near the target at the end.
     let tool = flange_in_base(&run.q);
@@ -161,12 +165,18 @@ fn external_torque_stops_fastest_within_limits_and_logs_the_cause() {
         })
         .fold(0.0, Real::max);
     let rest = run.first(stop_row, |r| r.qd.iter().all(|v| *v == 0.0)).expect("at rest");
-    assert!(run.trace[rest].t_s - 0.8 <= bound + 2.0 * CYCLE_S, "rest after {} s, bound {bound}", run.trace[rest].t_s - 0.8);
+    assert!(
+        run.trace[rest].t_s - 0.8 <= bound + 2.0 * CYCLE_S,
+        "rest after {} s, bound {bound}",
+        run.trace[rest].t_s - 0.8
+    );
     let stopped = run.first(stop_row, |r| r.state == SupervisorState::Stopped).expect("stopped");
     assert!(stopped <= rest + 1);
     let log: Vec<Event> = run.controller.events().iter().copied().collect();
     assert!(log.iter().any(|e| e.kind == EventKind::TorqueOverThreshold && e.detail == 1));
-    assert!(log.iter().any(|e| e.kind == EventKind::StopBegan && e.detail == Status::StopExternalTorque as i32));
+    assert!(log
+        .iter()
+        .any(|e| e.kind == EventKind::StopBegan && e.detail == Status::StopExternalTorque as i32));
     // The cause cleared at 0.85 s; after the 1 s recovery a new plan is requested.
     let replan = run.first(stopped, |r| r.state == SupervisorState::Replanning).expect("replanning");
     assert!(run.trace[replan].replan_requested);
@@ -248,7 +258,12 @@ fn slow_down_near_the_person_keeps_the_path() {
     let tool_end = flange_in_base(&QB);
     let mut h = person(0.0, tool_end.x + 0.6, tool_end + Vec3::new(0.35, 0.1, 0.0));
     h.looking = Some(true);
-    run.step_with(&[], Some(&h), None, Some(PlanUpdate { t1_s: 0.0, trajectory: &main, object_in_base_m: None }));
+    run.step_with(
+        &[],
+        Some(&h),
+        None,
+        Some(PlanUpdate { t1_s: 0.0, trajectory: &main, object_in_base_m: None }),
+    );
     for _ in 0..800 {
         h.t_s = run.t_s();
         run.step_with(&[], Some(&h), None, None);
@@ -282,7 +297,12 @@ fn predicted_collision_stops_before_contact() {
     let tool_end = flange_in_base(&QB);
     let mut h = person(0.0, tool_end.x + 0.1, tool_end);
     h.looking = Some(true);
-    run.step_with(&[], Some(&h), None, Some(PlanUpdate { t1_s: 0.0, trajectory: &main, object_in_base_m: None }));
+    run.step_with(
+        &[],
+        Some(&h),
+        None,
+        Some(PlanUpdate { t1_s: 0.0, trajectory: &main, object_in_base_m: None }),
+    );
     for _ in 0..400 {
         h.t_s = run.t_s();
         run.step_with(&[], Some(&h), None, None);
@@ -315,9 +335,11 @@ fn maxloop_asks_for_a_new_plan_and_mode3_takes_it() {
         let t = run.t_s();
         let h = far_person(t, false);
         let m = [VisionMeasurement { t_s: t, object_in_base_m: object }];
-        let plan = replan_at
-            .filter(|at: &Real| (t - at - 0.2).abs() < 1e-9)
-            .map(|_| PlanUpdate { t1_s: t + 0.1, trajectory: &main, object_in_base_m: None });
+        let plan = replan_at.filter(|at: &Real| (t - at - 0.2).abs() < 1e-9).map(|_| PlanUpdate {
+            t1_s: t + 0.1,
+            trajectory: &main,
+            object_in_base_m: None,
+        });
         run.step_with(&m, Some(&h), None, plan);
         if replan_at.is_none() && run.command.replan_requested {
             replan_at = Some(t);
@@ -326,8 +348,11 @@ fn maxloop_asks_for_a_new_plan_and_mode3_takes_it() {
     let suspended = first_state_after(&run, 0.0, SupervisorState::Suspended).expect("suspended");
     let at = replan_at.expect("replan requested");
     assert!((at - suspended - 1.0).abs() < 0.011, "MaxLoop after {} s suspended", at - suspended);
-    assert!(run.controller.events().iter().any(|e| e.kind == EventKind::ReplanRequested
-        && e.detail == ReplanCause::SuspendedTooLong as i32));
+    assert!(run
+        .controller
+        .events()
+        .iter()
+        .any(|e| e.kind == EventKind::ReplanRequested && e.detail == ReplanCause::SuspendedTooLong as i32));
     // The new plan arrives 0.2 s later and runs (here, in the robot frame, to its end).
     assert!(run.trace.iter().any(|r| r.t_s > at && r.state == SupervisorState::Executing));
     let log: Vec<Event> = run.controller.events().iter().copied().collect();

@@ -14,7 +14,7 @@ impl JointPath {
     /// A path from row-major waypoints. Returns `None` when `dofs` is 0 or the length is not
     /// a whole number of rows.
     pub fn new(dofs: usize, waypoints: Vec<Real>) -> Option<Self> {
-        (dofs > 0 && waypoints.len() % dofs == 0).then_some(Self { dofs, waypoints })
+        (dofs > 0 && (waypoints.len() / dofs) * dofs == waypoints.len()).then_some(Self { dofs, waypoints })
     }
 
     /// Joints per waypoint.

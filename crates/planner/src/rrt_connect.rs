@@ -110,7 +110,12 @@ enum Extend {
 }
 
 /// One step of at most `step_rad` from the nearest node toward `target`.
-fn extend(tree: &mut Tree, target: &[Real], step_rad: Real, problem: &PlanningProblem<'_>) -> Result<Extend, PlanError> {
+fn extend(
+    tree: &mut Tree,
+    target: &[Real],
+    step_rad: Real,
+    problem: &PlanningProblem<'_>,
+) -> Result<Extend, PlanError> {
     let near = tree.nearest(target);
     let gap = distance(tree.q(near), target);
     let mut q = [0.0; MAX_DOFS];
@@ -131,7 +136,11 @@ impl PathPlanner for RrtConnect {
     fn plan_path(&mut self, problem: &PlanningProblem<'_>) -> Result<JointPath, PlanError> {
         let config = self.config;
         if !(config.step_rad.is_finite() && config.step_rad > 0.0) {
-            return Err(PlanError::InvalidConfig { field: "step_rad", value: config.step_rad, rule: "finite and > 0" });
+            return Err(PlanError::InvalidConfig {
+                field: "step_rad",
+                value: config.step_rad,
+                rule: "finite and > 0",
+            });
         }
         problem.check()?;
         let dofs = problem.arm.dofs();
@@ -139,7 +148,11 @@ impl PathPlanner for RrtConnect {
         // The direct segment is the shortest possible answer; try it before growing trees.
         if problem.segment_is_clear(problem.start, problem.goal)? {
             let path = JointPath::new(dofs, [problem.start, problem.goal].concat());
-            return path.ok_or(PlanError::WrongLength { field: "start", expected: dofs, actual: problem.start.len() });
+            return path.ok_or(PlanError::WrongLength {
+                field: "start",
+                expected: dofs,
+                actual: problem.start.len(),
+            });
         }
         let mut trees = [Tree::new(problem.start), Tree::new(problem.goal)];
         let mut sample = [0.0; MAX_DOFS];

@@ -68,7 +68,10 @@ pub fn shortcut_path(
 /// straight segment reaches clear. Random shortcuts leave many short segments where the path
 /// bends around an obstacle; this removes the ones that are not needed, so a trajectory
 /// through the waypoints has fewer corners.
-fn prune_waypoints(problem: &PlanningProblem<'_>, points: Vec<Vec<Real>>) -> Result<Vec<Vec<Real>>, PlanError> {
+fn prune_waypoints(
+    problem: &PlanningProblem<'_>,
+    points: Vec<Vec<Real>>,
+) -> Result<Vec<Vec<Real>>, PlanError> {
     let n = points.len();
     if n < 3 {
         return Ok(points);

@@ -113,7 +113,12 @@ pub fn time_parameterize(
                 for segment in &segments {
                     times.push(times[times.len() - 1] + segment.duration_s());
                 }
-                return Ok(WaypointTrajectory { dofs, segments, waypoint_times_s: times, waypoint_velocities: velocities });
+                return Ok(WaypointTrajectory {
+                    dofs,
+                    segments,
+                    waypoint_times_s: times,
+                    waypoint_velocities: velocities,
+                });
             }
         }
     }
@@ -243,6 +248,7 @@ fn segment_is_acceptable(
     let mut velocity = [0.0; MAX_DOFS];
     let mut acceleration = [0.0; MAX_DOFS];
     let sample = |t: Real, q: &mut [Real]| segment.at(t, q, &mut velocity, &mut acceleration, &mut jerk);
-    let report = sweep_arm_trajectory(arm, scene, sample, 0.0, segment.duration_s(), config.check_step_s, &still)?;
+    let report =
+        sweep_arm_trajectory(arm, scene, sample, 0.0, segment.duration_s(), config.check_step_s, &still)?;
     Ok(report.is_clear())
 }

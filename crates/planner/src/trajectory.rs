@@ -40,7 +40,9 @@ impl WaypointTrajectory {
 
     /// Number of waypoints where the trajectory comes to rest (the ends included).
     pub fn stops(&self) -> usize {
-        (0..self.waypoint_times_s.len()).filter(|&i| self.waypoint_velocity(i).iter().all(|&v| v == 0.0)).count()
+        (0..self.waypoint_times_s.len())
+            .filter(|&i| self.waypoint_velocity(i).iter().all(|&v| v == 0.0))
+            .count()
     }
 
     /// The segments, in order.
@@ -52,7 +54,11 @@ impl WaypointTrajectory {
     /// Before 0 the start is held, after the end the goal.
     pub fn at(&self, t_s: Real, position: &mut [Real], velocity: &mut [Real], acceleration: &mut [Real]) {
         let mut jerk = [0.0; MAX_DOFS];
-        let k = self.waypoint_times_s.partition_point(|&t| t <= t_s).saturating_sub(1).min(self.segments.len().saturating_sub(1));
+        let k = self
+            .waypoint_times_s
+            .partition_point(|&t| t <= t_s)
+            .saturating_sub(1)
+            .min(self.segments.len().saturating_sub(1));
         if let (Some(segment), Some(&t0)) = (self.segments.get(k), self.waypoint_times_s.get(k)) {
             let local = (t_s - t0).clamp(0.0, segment.duration_s());
             segment.at(local, position, velocity, acceleration, &mut jerk);

@@ -5,7 +5,9 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-use lissom_collision::{clearance_arm_scene, Arm, Obstacle, PosedArm, Pose, Scene, SweepConfig, WorldBox, WorldCapsule};
+use lissom_collision::{
+    clearance_arm_scene, Arm, Obstacle, Pose, PosedArm, Scene, SweepConfig, WorldBox, WorldCapsule,
+};
 use lissom_kinematics::{Capsule, Inertial, Joint, JointLimits, Link, RobotModel};
 use lissom_planner::{
     time_parameterize, JointPath, PathPlanner, PlanError, PlanningProblem, RrtConnect, RrtConnectConfig,
@@ -25,7 +27,8 @@ fn planar_arm() -> Arm {
         jerk_max_rad_s3: 20.0,
         effort_max_n_m: 10.0,
     };
-    let capsule = Capsule { a_in_link: Point3::origin(), b_in_link: Point3::new(1.0, 0.0, 0.0), radius_m: 0.05 };
+    let capsule =
+        Capsule { a_in_link: Point3::origin(), b_in_link: Point3::new(1.0, 0.0, 0.0), radius_m: 0.05 };
     let link = |name: &str, capsules| Link { name: name.into(), inertial: Inertial::zero(), capsules };
     let joint = |name: &str, x: f64| Joint {
         name: name.into(),
@@ -69,7 +72,13 @@ fn assert_clear_and_within_limits(arm: &Arm, scene: &Scene, path: &JointPath, pe
     }
 }
 
-fn plan(arm: &Arm, scene: &Scene, start: &[f64], goal: &[f64], config: RrtConnectConfig) -> Result<JointPath, PlanError> {
+fn plan(
+    arm: &Arm,
+    scene: &Scene,
+    start: &[f64],
+    goal: &[f64],
+    config: RrtConnectConfig,
+) -> Result<JointPath, PlanError> {
     let clearance = SweepConfig::with_margin(MARGIN_M);
     let problem = PlanningProblem { arm, scene, start, goal, clearance: &clearance };
     RrtConnect::new(config).plan_path(&problem)
@@ -81,7 +90,8 @@ fn planar_arm_bends_around_a_pole_in_its_way() {
     let scene = Scene::new(vec![pole_at(1.5, 0.0)]);
     let (start, goal) = ([-FRAC_PI_2, 0.0], [FRAC_PI_2, 0.0]);
     let clearance = SweepConfig::with_margin(MARGIN_M);
-    let problem = PlanningProblem { arm: &arm, scene: &scene, start: &start, goal: &goal, clearance: &clearance };
+    let problem =
+        PlanningProblem { arm: &arm, scene: &scene, start: &start, goal: &goal, clearance: &clearance };
     assert!(!problem.segment_is_clear(&start, &goal).expect("check"), "the direct motion must be blocked");
     let path = plan(&arm, &scene, &start, &goal, RrtConnectConfig::with_seed(1)).expect("path");
     assert_eq!(path.waypoint(0), start);
@@ -93,8 +103,11 @@ fn planar_arm_bends_around_a_pole_in_its_way() {
 #[test]
 fn lwr4_plans_around_a_box_and_a_person() {
     let arm = Arm::new(lissom_kinematics::lwr4().expect("lwr4"), Pose::identity()).expect("arm");
-    // A box in front of the arm at shoulder height, between the two configurations.
-    let block = WorldBox::axis_aligned(Point3::new(0.45, 0.0, 0.55), Vector3::new(0.1, 0.35, 0.25)).expect("box");
+    // Both configurations lean forward (elbow 0.31 m and wrist 0.70 m out, at about 0.57 m
+    // height), turned +-1.2 rad about the base: turning straight across takes the forearm
+    // through a box on the x axis.
+    let block =
+        WorldBox::axis_aligned(Point3::new(0.5, 0.0, 0.57), Vector3::new(0.08, 0.15, 0.1)).expect("box");
     let mut scene = Scene::new(vec![Obstacle::Box(block)]);
     scene.human = Some(
         lissom_collision::HumanBody::from_joints(
@@ -103,10 +116,11 @@ fn lwr4_plans_around_a_box_and_a_person() {
         )
         .expect("human"),
     );
-    let start = [-1.2, 0.9, 0.0, -0.6, 0.0, 0.5, 0.0];
-    let goal = [1.2, 0.9, 0.0, -0.6, 0.0, 0.5, 0.0];
+    let start = [-1.2, -0.9, 0.0, 0.6, 0.0, -0.5, 0.0];
+    let goal = [1.2, -0.9, 0.0, 0.6, 0.0, -0.5, 0.0];
     let clearance = SweepConfig::with_margin(MARGIN_M);
-    let problem = PlanningProblem { arm: &arm, scene: &scene, start: &start, goal: &goal, clearance: &clearance };
+    let problem =
+        PlanningProblem { arm: &arm, scene: &scene, start: &start, goal: &goal, clearance: &clearance };
     assert!(!problem.segment_is_clear(&start, &goal).expect("check"), "the box must block the direct motion");
     let path = plan(&arm, &scene, &start, &goal, RrtConnectConfig::with_seed(2)).expect("path");
     assert_eq!((path.waypoint(0), path.waypoint(path.len() - 1)), (&start[..], &goal[..]));
@@ -124,7 +138,8 @@ fn the_seed_reproduces_the_plan_and_shortcutting_shortens_it() {
     assert_eq!(a, b, "same seed, same path");
     let other = plan(&arm, &scene, &start, &goal, RrtConnectConfig { seed: 10, ..raw }).expect("path");
     assert_ne!(a, other, "another seed explores differently");
-    let short = plan(&arm, &scene, &start, &goal, RrtConnectConfig { shortcut_iterations: 200, ..raw }).expect("path");
+    let short = plan(&arm, &scene, &start, &goal, RrtConnectConfig { shortcut_iterations: 200, ..raw })
+        .expect("path");
     assert!(short.length_rad() < a.length_rad(), "shortcut {} vs raw {}", short.length_rad(), a.length_rad());
     assert!(short.len() <= a.len());
     assert_clear_and_within_limits(&arm, &scene, &short, 200);
@@ -163,13 +178,21 @@ fn a_goal_in_a_closed_pocket_is_not_found_within_the_budget() {
     // margin is 0.05): the elbow can only move across the tunnel, so the arm can neither leave
     // it nor enter it.
     let wall = |y: f64| {
-        Obstacle::Box(WorldBox::axis_aligned(Point3::new(1.6, y, 0.0), Vector3::new(0.35, 0.1, 0.5)).expect("wall"))
+        Obstacle::Box(
+            WorldBox::axis_aligned(Point3::new(1.6, y, 0.0), Vector3::new(0.35, 0.1, 0.5)).expect("wall"),
+        )
     };
     let scene = Scene::new(vec![wall(0.22), wall(-0.22)]);
     let goal = [0.0, 0.0];
     assert!((min_distance(&arm, &scene, &goal) - 0.07).abs() < 1e-9, "the goal itself is free");
-    let err = plan(&arm, &scene, &[-FRAC_PI_2, 0.0], &goal, RrtConnectConfig { max_iterations: 1500, ..RrtConnectConfig::with_seed(4) })
-        .expect_err("pocket");
+    let err = plan(
+        &arm,
+        &scene,
+        &[-FRAC_PI_2, 0.0],
+        &goal,
+        RrtConnectConfig { max_iterations: 1500, ..RrtConnectConfig::with_seed(4) },
+    )
+    .expect_err("pocket");
     assert!(matches!(err, PlanError::NoPathFound { iterations: 1500, .. }), "{err}");
 }
 
@@ -192,7 +215,8 @@ fn planners_are_interchangeable_behind_the_trait() {
     let scene = Scene::new(vec![pole_at(1.5, 0.0)]);
     let clearance = SweepConfig::with_margin(MARGIN_M);
     let (start, goal) = ([-FRAC_PI_2, 0.0], [FRAC_PI_2, 0.0]);
-    let problem = PlanningProblem { arm: &arm, scene: &scene, start: &start, goal: &goal, clearance: &clearance };
+    let problem =
+        PlanningProblem { arm: &arm, scene: &scene, start: &start, goal: &goal, clearance: &clearance };
     let mut planners: Vec<Box<dyn PathPlanner>> =
         vec![Box::new(StraightLine), Box::new(RrtConnect::new(RrtConnectConfig::with_seed(5)))];
     let results: Vec<bool> = planners.iter_mut().map(|p| p.plan_path(&problem).is_ok()).collect();
@@ -209,7 +233,8 @@ fn state(trajectory: &lissom_planner::WaypointTrajectory, t: f64) -> ([f64; 2], 
 fn trajectories_through_waypoints_are_continuous_within_limits_and_clear() {
     let arm = planar_arm();
     let scene = Scene::new(vec![pole_at(1.5, 0.0)]);
-    let path = plan(&arm, &scene, &[-FRAC_PI_2, 0.0], &[FRAC_PI_2, 0.0], RrtConnectConfig::with_seed(1)).expect("path");
+    let path = plan(&arm, &scene, &[-FRAC_PI_2, 0.0], &[FRAC_PI_2, 0.0], RrtConnectConfig::with_seed(1))
+        .expect("path");
     let clearance = SweepConfig::with_margin(MARGIN_M);
     let pass = time_parameterize(&arm, &scene, &path, &TimingConfig::pass_through(clearance)).expect("pass");
     let stop = time_parameterize(
@@ -242,17 +267,28 @@ fn trajectories_through_waypoints_are_continuous_within_limits_and_clear() {
             let (p0, v0, a0) = state(trajectory, t - 1e-7);
             let (p1, v1, a1) = state(trajectory, t + 1e-7);
             for j in 0..2 {
-                assert!((p1[j] - p0[j]).abs() < 1e-6 && (v1[j] - v0[j]).abs() < 1e-5 && (a1[j] - a0[j]).abs() < 1e-4);
+                assert!(
+                    (p1[j] - p0[j]).abs() < 1e-6
+                        && (v1[j] - v0[j]).abs() < 1e-5
+                        && (a1[j] - a0[j]).abs() < 1e-4
+                );
             }
         }
         let (p_end, v_end, _) = state(trajectory, trajectory.duration_s() + 1.0);
-        assert!((p_end[0] - FRAC_PI_2).abs() < 1e-12 && p_end[1].abs() < 1e-12 && v_end.iter().all(|v| v.abs() < 1e-12));
+        assert!(
+            (p_end[0] - FRAC_PI_2).abs() < 1e-12
+                && p_end[1].abs() < 1e-12
+                && v_end.iter().all(|v| v.abs() < 1e-12)
+        );
         // Limits and clearance at dense sampling.
         let n = 2000;
         for k in 0..=n {
             let (p, v, a) = state(trajectory, trajectory.duration_s() * k as f64 / n as f64);
             for j in 0..2 {
-                assert!(v[j].abs() <= 1.0 + 1e-9 && a[j].abs() <= 2.0 + 1e-9, "limits at step {k}: {v:?} {a:?}");
+                assert!(
+                    v[j].abs() <= 1.0 + 1e-9 && a[j].abs() <= 2.0 + 1e-9,
+                    "limits at step {k}: {v:?} {a:?}"
+                );
             }
             assert!(arm.model().within_position_limits(&p));
             assert!(min_distance(&arm, &scene, &p) >= MARGIN_M, "step {k}: too close at {p:?}");
@@ -266,7 +302,8 @@ fn trajectories_through_waypoints_are_continuous_within_limits_and_clear() {
             let (p, _, _) = state(&stop, t);
             let s = ((p[0] - a[0]) * (b[0] - a[0]) + (p[1] - a[1]) * (b[1] - a[1]))
                 / ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2));
-            let off = ((a[0] + s * (b[0] - a[0]) - p[0]).powi(2) + (a[1] + s * (b[1] - a[1]) - p[1]).powi(2)).sqrt();
+            let off = ((a[0] + s * (b[0] - a[0]) - p[0]).powi(2) + (a[1] + s * (b[1] - a[1]) - p[1]).powi(2))
+                .sqrt();
             assert!(off < 1e-9, "segment {k} leaves its line by {off}");
         }
     }
@@ -279,8 +316,14 @@ fn speed_scale_slows_the_same_motion() {
     let path = JointPath::new(2, vec![0.0, 0.0, 1.0, 0.5]).expect("path");
     let config = TimingConfig::pass_through(SweepConfig::with_margin(MARGIN_M));
     let full = time_parameterize(&arm, &scene, &path, &config).expect("full");
-    let half = time_parameterize(&arm, &scene, &path, &TimingConfig { speed_scale: 0.5, ..config }).expect("half");
+    let half =
+        time_parameterize(&arm, &scene, &path, &TimingConfig { speed_scale: 0.5, ..config }).expect("half");
     // Scaling v by s, a by s^2 and j by s^3 is a time scaling by 1/s.
-    assert!((half.duration_s() - 2.0 * full.duration_s()).abs() < 1e-6, "{} vs {}", half.duration_s(), full.duration_s());
+    assert!(
+        (half.duration_s() - 2.0 * full.duration_s()).abs() < 1e-6,
+        "{} vs {}",
+        half.duration_s(),
+        full.duration_s()
+    );
     assert!(time_parameterize(&arm, &scene, &path, &TimingConfig { speed_scale: 1.5, ..config }).is_err());
 }

@@ -4,9 +4,12 @@
 //! error to a named Python exception (all subclass `ValueError` where the input is at fault).
 use pyo3::prelude::*;
 
+mod collision;
+mod controller;
 mod errors;
 mod frames;
 mod otg;
+mod planner;
 mod robot;
 mod tracking;
 
@@ -18,5 +21,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     otg::register(m)?;
     robot::register(m)?;
     tracking::register(m)?;
+    collision::register(m)?;
+    planner::register(m)?;
+    controller::register(m)?;
     Ok(())
 }

@@ -153,6 +153,11 @@ impl PyRobotModel {
         }
     }
 
+    /// The wrapped model (for the collision and planner bindings).
+    pub(crate) fn model(&self) -> &RobotModel {
+        &self.model
+    }
+
     fn read_q(
         &self,
         py: Python<'_>,

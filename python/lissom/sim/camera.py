@@ -80,8 +80,7 @@ class StereoCamera:
         a = np.array([o[0] for o in occluders])
         b = np.array([o[1] for o in occluders])
         r = np.array([o[2] for o in occluders])
-        k = len(occluders)
-        d = segment_distances(np.tile(self.position, (k, 1)), np.tile(end, (k, 1)), a, b)
+        d = segment_distances(self.position, end, a, b)
         return bool((d < r).any())
 
     def capture(self, t_s: float, truth: F64, occluders: list[tuple[F64, F64, float]]) -> None:

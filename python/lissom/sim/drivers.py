@@ -145,6 +145,18 @@ class DriverConfig:
     """A second IK seed (arm reaching forward) for when the last solution is a bad start."""
     guard_scale: float = 0.9
     """Fraction of the joint limits the joint guard allows while tracking."""
+    reach_fraction: float = 0.93
+    """Targets are kept where the wrist centre is at most this fraction of the arm's full
+    stretch from the shoulder."""
+    reach_tolerance_m: float = 0.03
+    """A target further than this beyond that reach counts as unreachable."""
+    match_velocity_in_m: float = 0.02
+    match_velocity_out_m: float = 0.08
+    """The tool point matches the target's velocity fully within ``match_velocity_in_m`` of it,
+    not at all beyond ``match_velocity_out_m`` (linear in between)."""
+    guard_gain_1_s: float = 2.0
+    """Position feedback of the joint guard: joint velocity added per rad of lag behind the IK
+    solution [1/s]."""
     home_q: tuple[float, ...] = (0.0, 0.0, 0.0, 1.9, 0.0, -1.2, 0.0)
     """The folded, upright rest pose the arm starts from and returns to [rad]."""
 
@@ -157,19 +169,23 @@ def tool_pose(point: F64, tcp_from_flange_m: float, tilt_rad: float) -> F64:
     Why tilted: a horizontal gripper at hand height puts the LWR's wrist near its singularity
     (joint 6 near zero); about 45 degrees down keeps it well conditioned.
     """
-    d = np.array([point[0], point[1], 0.0])
-    n = norm(d)
-    d = d / n if n > 1e-6 else np.array([1.0, 0.0, 0.0])
-    up = np.array([0.0, 0.0, 1.0])
-    z = math.cos(tilt_rad) * d - math.sin(tilt_rad) * up
-    y = np.array([-d[1], d[0], 0.0])  # up x d
-    x = np.cross(y, z)
-    pose = np.eye(4)
-    pose[:3, 0] = x
-    pose[:3, 1] = y
-    pose[:3, 2] = z
-    pose[:3, 3] = point - tcp_from_flange_m * z
-    return pose
+    # Scalar arithmetic: this runs several times per cycle, and numpy's small-array calls
+    # (cross, norm) cost more than the maths.
+    px, py, pz = float(point[0]), float(point[1]), float(point[2])
+    n = math.hypot(px, py)
+    dx, dy = (px / n, py / n) if n > 1e-6 else (1.0, 0.0)
+    c, s = math.cos(tilt_rad), math.sin(tilt_rad)
+    # z = cos(tilt) d - sin(tilt) up, y = up x d (horizontal), x = y x z.
+    zx, zy, zz = c * dx, c * dy, -s
+    r = tcp_from_flange_m
+    return np.array(
+        [
+            [-s * dx, -dy, zx, px - r * zx],
+            [-s * dy, dx, zy, py - r * zy],
+            [-c, 0.0, zz, pz - r * zz],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
 
 
 class _Estimator:
@@ -227,6 +243,12 @@ class ReactiveDriver:
         self.target_motion = target_motion
         self.estimator = _Estimator(estimator, self.config)
         self.capsules = RobotCapsules(arm, tcp_from_flange_m)
+        # The arm's reach, from its zero pose (joint origins on a vertical line): the shoulder,
+        # the elbow, the wrist centre and the flange.
+        origins = np.asarray(arm.link_poses(np.zeros(arm.dofs)))[:, :3, 3]
+        self.shoulder = origins[2]
+        self.reach_m = norm(origins[4] - origins[2]) + norm(origins[6] - origins[4])
+        self.wrist_from_flange_m = norm(origins[-1] - origins[6])
         limits = arm.joint_limits
         self.vmax = np.asarray(limits["velocity_max"])
         self.amax = np.asarray(limits["acceleration_max"])
@@ -283,6 +305,24 @@ class ReactiveDriver:
             max_jerk=[5.0],
         )
 
+    def _within_reach(self, point: F64) -> tuple[F64, float]:
+        """``point`` moved toward the shoulder until the wrist centre is ``reach_fraction`` of
+        full stretch from it, and how far it moved [m] (0 when already within).
+
+        Why: the tool's orientation is fixed by the point (see :func:`tool_pose`), so the
+        wrist centre is the point minus a fixed offset; near full stretch the arm is singular,
+        IK stalls and the IK solutions swing the joints. The wrist centre and the point move
+        together along the shoulder-wrist line (the azimuth, and so the tool's axis, stay).
+        """
+        z = tool_pose(point, 0.0, self.config.approach_tilt_rad)[:3, 2]
+        wrist = point - (self.tcp_from_flange_m + self.wrist_from_flange_m) * z
+        out = wrist - self.shoulder
+        d = norm(out)
+        limit = self.config.reach_fraction * self.reach_m
+        if d <= limit:
+            return point, 0.0
+        return point - (d - limit) / d * out, d - limit
+
     def _ik(self, point: F64, seed: F64) -> F64 | None:
         try:
             q = self.arm.ik(
@@ -336,16 +376,41 @@ class ReactiveDriver:
         p.target_velocity = np.zeros(self.arm.dofs)
         p.target_acceleration = np.zeros(self.arm.dofs)
 
+    def _follow(self, q_ref: F64, qd_ref: F64, scale: float) -> None:
+        """The joint guard: follow a moving joint reference within the joint limits.
+
+        A velocity-interface OTG toward the reference's velocity plus a feedback on the lag
+        behind it. Not a position target with the reference's velocity: the OTG takes a target
+        position as fixed, so reaching "that point, moving at that velocity" from behind a
+        reference that has turned around means a run-up in the wrong direction first -- the arm
+        swung away from the object that way under noisy vision and at slow cycles.
+        """
+        p = self.problem
+        p.control_interface = "velocity"
+        self._set_limits(scale)
+        qd = qd_ref + self.config.guard_gain_1_s * (q_ref - self.cmd_q)
+        p.target_velocity = np.clip(qd, -0.9 * p.max_velocity, 0.9 * p.max_velocity)
+        p.target_acceleration = np.zeros(self.arm.dofs)
+
     def _flange_twist(self, point: F64, point_v: F64) -> F64:
         """The flange twist (linear, angular; arm frame) that moves the tool point at
         ``point_v``: the tool turns about z to keep pointing away from the arm's axis (see
         :func:`tool_pose`), and the flange moves with the tool point minus that turn's lever."""
         rho2 = point[0] ** 2 + point[1] ** 2
         yaw_rate = (point[0] * point_v[1] - point[1] * point_v[0]) / max(rho2, 1e-9)
-        omega = np.array([0.0, 0.0, yaw_rate])
         tool_z = tool_pose(point, 0.0, self.config.approach_tilt_rad)[:3, 2]
-        v_flange = point_v - np.cross(omega, self.tcp_from_flange_m * tool_z)
-        return np.concatenate([v_flange, omega])
+        # omega x (tcp_from_flange * tool_z) with omega = (0, 0, yaw_rate).
+        lever = yaw_rate * self.tcp_from_flange_m
+        return np.array(
+            [
+                point_v[0] + lever * tool_z[1],
+                point_v[1] - lever * tool_z[0],
+                point_v[2],
+                0.0,
+                0.0,
+                yaw_rate,
+            ]
+        )
 
     def _unreachable(self, t: float, point: F64, events: list[tuple[str, str]]) -> None:
         """No IK solution: hold still; after ``unreachable_timeout_s`` give up and go home."""
@@ -534,7 +599,10 @@ class ReactiveDriver:
         if self.primitive == "reach":
             # Segment 1, in the robot frame: a joint-space move toward the pre-grasp point.
             self.mode = "joint_move"
-            point = grasp_point - c.pregrasp_offset_m * approach_dir
+            point, beyond = self._within_reach(grasp_point - c.pregrasp_offset_m * approach_dir)
+            if beyond > c.reach_tolerance_m:
+                self._unreachable(t, point, events)
+                return
             q_target = self._ik(point, self.q_ik_seed)
             if q_target is None:
                 q_target = self._ik(point, np.array(c.ik_seed_q))
@@ -566,7 +634,11 @@ class ReactiveDriver:
                 self.grasp_offset_rate = float(r.new_velocity[0])
             offset = float(self.grasp_offset[0])
             offset_rate = self.grasp_offset_rate
-        point = grasp_point - offset * approach_dir
+        point, beyond = self._within_reach(grasp_point - offset * approach_dir)
+        if beyond > c.reach_tolerance_m:
+            self._unreachable(t, point, events)
+            self.cartesian_active = False
+            return
         point_v = target_v - offset_rate * approach_dir
         # Mode 1/2 in Cartesian space: a jerk-limited trajectory of the tool point from its
         # commanded state to the moving target's position and velocity, one cycle of it per step.
@@ -578,8 +650,16 @@ class ReactiveDriver:
         ):
             self._sync_cartesian()
         cp = self.cart_problem
+        # The OTG takes the target position as fixed: reaching it "with the point's velocity" from
+        # far away takes a run-up backwards whenever the point moves toward the tool (the tool
+        # swung away from the object and out of reach that way). Far from the point, aim for it
+        # at rest; match its velocity only as the tool closes in.
+        gap = norm(point - cp.current_position)
+        match = min(
+            max((c.match_velocity_out_m - gap) / (c.match_velocity_out_m - c.match_velocity_in_m), 0.0), 1.0
+        )
         cp.target_position = point
-        cp.target_velocity = np.clip(point_v, -0.9 * cp.max_velocity, 0.9 * cp.max_velocity)
+        cp.target_velocity = match * np.clip(point_v, -0.9 * cp.max_velocity, 0.9 * cp.max_velocity)
         r = self.cart_generator.update(cp)
         if r.code < 0:
             events.append(("fault", f"Cartesian OTG result {r.code}"))
@@ -588,6 +668,12 @@ class ReactiveDriver:
             self.cartesian_active = False
             return
         p_cmd, v_cmd = r.new_position, r.new_velocity
+        # The trajectory toward a reachable target can still overshoot toward full stretch
+        # (when tracking starts while the arm moves outward); the joints follow it within reach.
+        p_cmd, over = self._within_reach(p_cmd)
+        if over > 0.0:
+            outward = (r.new_position - p_cmd) / over
+            v_cmd = v_cmd - max(float(v_cmd @ outward), 0.0) * outward
         q_target = self._ik(p_cmd, self.q_ik_seed)
         if q_target is None:
             self._unreachable(t, p_cmd, events)
@@ -599,7 +685,7 @@ class ReactiveDriver:
         self.q_ik_seed = q_target
         qd_target, _ = self.arm.velocity_ik(q_target, self._flange_twist(p_cmd, v_cmd))
         # The joint guard: the joint-space OTG follows the IK solution within the joint limits.
-        self._move_to(q_target, np.asarray(qd_target), scale=c.guard_scale)
+        self._follow(q_target, np.asarray(qd_target), c.guard_scale)
         tcp_now = self.tcp(self.cmd_q)
         error = norm(tcp_now - point)
         if self.primitive == "approach" and error < c.pregrasp_tolerance_m:

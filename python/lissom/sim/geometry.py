@@ -23,7 +23,8 @@ def norm(v: F64) -> float:
 
 
 def segment_distances(p0: F64, p1: F64, q0: F64, q1: F64) -> F64:
-    """Smallest distances between segments ``p0[i]-p1[i]`` and ``q0[i]-q1[i]``, all ``(n, 3)``.
+    """Smallest distances between segments ``p0[i]-p1[i]`` and ``q0[i]-q1[i]``: arrays of
+    shape ``(..., 3)`` (broadcast against each other), result of shape ``(...)``.
 
     Closest points of the two lines, clamped to the segments (Ericson, Real-Time Collision
     Detection, 5.1.9), for all pairs at once. After clamping ``t`` the parameter ``s`` is
@@ -34,29 +35,28 @@ def segment_distances(p0: F64, p1: F64, q0: F64, q1: F64) -> F64:
     d1 = p1 - p0
     d2 = q1 - q0
     r = p0 - q0
-    a = (d1 * d1).sum(axis=1)
-    e = (d2 * d2).sum(axis=1)
-    f = (d2 * r).sum(axis=1)
-    c = (d1 * r).sum(axis=1)
-    b = (d1 * d2).sum(axis=1)
+    a = (d1 * d1).sum(axis=-1)
+    e = (d2 * d2).sum(axis=-1)
+    f = (d2 * r).sum(axis=-1)
+    c = (d1 * r).sum(axis=-1)
+    b = (d1 * d2).sum(axis=-1)
     tiny = 1e-12
     s = np.clip((b * f - c * e) / np.maximum(a * e - b * b, tiny), 0.0, 1.0)
     e_safe = np.maximum(e, tiny)
     t = np.clip((b * s + f) / e_safe, 0.0, 1.0)
     s = np.clip((b * t - c) / np.maximum(a, tiny), 0.0, 1.0)
     t = np.clip((b * s + f) / e_safe, 0.0, 1.0)
-    closest = (p0 + s[:, None] * d1) - (q0 + t[:, None] * d2)
-    return np.sqrt((closest * closest).sum(axis=1))
+    closest = (r + s[..., None] * d1) - t[..., None] * d2
+    return np.sqrt((closest * closest).sum(axis=-1))
 
 
 def capsule_distances(a0: F64, a1: F64, ar: F64, b0: F64, b1: F64, br: F64) -> F64:
     """Surface distances (negative when overlapping) between every capsule of set A (``m``) and
-    every capsule of set B (``n``): an ``(m, n)`` array."""
-    m, n = len(a0), len(b0)
-    d = segment_distances(
-        np.repeat(a0, n, axis=0), np.repeat(a1, n, axis=0), np.tile(b0, (m, 1)), np.tile(b1, (m, 1))
-    ).reshape(m, n)
-    return d - ar[:, None] - br[None, :]
+    every capsule of set B (``n``): an ``(..., m, n)`` array. Ends ``(..., m, 3)`` and
+    ``(..., n, 3)``, radii ``(..., m)`` and ``(..., n)``; leading axes (e.g. one per cycle of
+    a whole run) broadcast."""
+    d = segment_distances(a0[..., :, None, :], a1[..., :, None, :], b0[..., None, :, :], b1[..., None, :, :])
+    return d - ar[..., :, None] - br[..., None, :]
 
 
 class RobotCapsules:

@@ -146,6 +146,9 @@ def metrics(result: RunResult) -> dict[str, Any]:
         "min_human_distance_m": clean(float(np.min(log["min_human_distance_m"]))),
         "max_limit_ratio": ratio,
         "cycle_us": _percentiles_us(result.cycle_ns),
+        # The same steps in CPU time of the simulating thread: without the time the OS gave to
+        # other processes meanwhile (the wall-clock spikes on a loaded machine).
+        "cycle_cpu_us": _percentiles_us(result.cycle_cpu_ns),
         "tracking_error_m": tracking,
         "raw_measurement_error_m": {"rms": clean(rms(raw_err))},
         "tool_tracking_error_m": {"rms": clean(rms(tool_err))},

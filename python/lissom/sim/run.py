@@ -74,7 +74,9 @@ class RunResult:
     log: dict[str, Any]
     events: list[dict[str, Any]]
     cycle_ns: F64
+    cycle_cpu_ns: F64
     wall_s: float
+    cpu_s: float
     simulated_s: float
     outcome: str
     handover_time_s: float | None
@@ -112,7 +114,6 @@ def simulate(
     *,
     record_video: bool = False,
     progress: Callable[[float], None] | None = None,
-    debug_contacts: bool = False,
 ) -> RunResult:
     """Run ``scenario`` with ``driver`` (a name for :func:`lissom.sim.drivers.make_driver` or a
     driver object) and return the log and the raw counts the metrics are computed from."""
@@ -120,6 +121,7 @@ def simulate(
     cycle_s = run.control_cycle_s
     substeps = round(cycle_s / run.physics_step_s)
     h = run.physics_step_s
+    tau_col = (np.arange(1, substeps + 1) * h)[:, None]
     arm = robot.lwr4()
     if isinstance(driver, str):
         drv: Driver = make_driver(driver, arm, cycle_s=cycle_s, tcp_from_flange_m=TCP_FROM_FLANGE_M)
@@ -170,6 +172,14 @@ def simulate(
         key=lambda e: e[0],
     )
     cycle_ns = np.zeros(n_cycles)
+    cycle_cpu_ns = np.zeros(n_cycles)
+    n_person = len(person.state(0.0).capsules)
+    robot_a = np.zeros((n_cycles, len(robot_caps.radius), 3))
+    robot_b = np.zeros_like(robot_a)
+    person_a = np.zeros((n_cycles, n_person, 3))
+    person_b = np.zeros_like(person_a)
+    person_r = np.zeros((n_cycles, n_person))
+    person_offering = np.zeros((n_cycles, n_person), dtype=bool)
     video = VideoFrames() if record_video else None
     video_period_s = 1.0 / run.video_fps
     next_video_s = 0.0
@@ -177,7 +187,6 @@ def simulate(
     prev_q = np.asarray(q_home, dtype=float).copy()
     prev_qd = np.zeros(dofs)
     prev_qdd = np.zeros(dofs)
-    prev_acc = np.zeros(dofs)
     grasped = False
     miss_reported = False
     released = False
@@ -195,6 +204,7 @@ def simulate(
     tmp_quat = np.zeros(4)
     progress_every = max(1, n_cycles // 100)
     wall_start = time.perf_counter()
+    cpu_start = time.thread_time()
     k_last = -1
 
     for k in range(n_cycles):
@@ -261,7 +271,9 @@ def simulate(
             released=released,
         )
         t0 = time.perf_counter_ns()
+        c0 = time.thread_time_ns()
         cmd: Command = drv.step(obs)
+        cycle_cpu_ns[k] = time.thread_time_ns() - c0
         cycle_ns[k] = time.perf_counter_ns() - t0
         for kind, detail in cmd.events:
             event(kind, detail)
@@ -272,15 +284,13 @@ def simulate(
         qd_new = np.asarray(cmd.qd, dtype=float)
         qdd_new = np.asarray(cmd.qdd, dtype=float)
         jerk_ref = (qdd_new - prev_qdd) / cycle_s
+        # All substeps' references at once: (substeps, dofs).
+        q_refs = prev_q + tau_col * (prev_qd + tau_col * (0.5 * prev_qdd + tau_col * jerk_ref / 6.0))
+        qd_refs = prev_qd + tau_col * (prev_qdd + 0.5 * tau_col * jerk_ref)
+        qdd_refs = prev_qdd + tau_col * jerk_ref
         for s in range(substeps):
-            tau = (s + 1) * h
-            q_ref = prev_q + tau * (prev_qd + tau * (0.5 * prev_qdd + tau * jerk_ref / 6.0))
-            qd_ref = prev_qd + tau * (prev_qdd + 0.5 * tau * jerk_ref)
-            qdd_ref = prev_qdd + tau * jerk_ref
-            scene.servo(q_ref, qd_ref, qdd_ref)
+            scene.servo(q_refs[s], qd_refs[s], qdd_refs[s])
             mujoco.mj_step(model, data)
-            if debug_contacts and data.ncon:
-                print(f"{data.time:.3f}", scene.contact_pairs())
             if data.ncon:
                 n = scene.robot_person_contacts()
                 if n:
@@ -346,15 +356,13 @@ def simulate(
         if delivered:
             log["target_measurement"][k] = delivered[-1].position
         log["tcp_meas"][k] = tcp
-        a0, a1, ar = robot_caps.at(data.qpos)
-        d = capsule_distances(a0, a1, ar, *person_arrays(person_caps)).min(axis=0)
-        offering = np.array([c.offering for c in person_caps])
-        log["min_human_distance_m"][k] = float(d[~offering].min()) if (~offering).any() else math.inf
-        log["min_hand_distance_m"][k] = float(d[offering].min()) if offering.any() else float(d[4])
+        # The distances to the person are computed for the whole run at once after the loop.
+        robot_a[k], robot_b[k], _ = robot_caps.at(data.qpos)
+        person_a[k], person_b[k], person_r[k] = person_arrays(person_caps)
+        person_offering[k] = [c.offering for c in person_caps]
         log["looking_away"][k] = person.looking_away(t)
         log["grasped"][k] = grasped
         log["events"].append(";".join(row_events))
-        prev_acc = np.array(data.qacc)
         k_last = k
 
         if video is not None and t + 1e-9 >= next_video_s:
@@ -375,14 +383,25 @@ def simulate(
         if end_at_s is not None and t >= end_at_s:
             break
 
-    wall_s = time.perf_counter() - wall_start
-    if progress is not None:
-        progress(1.0)
-    del prev_acc
     n = k_last + 1
     for key, value in log.items():
         if isinstance(value, np.ndarray):
             log[key] = value[:n]
+    # Surface distances from every robot capsule to every body part, all cycles in one go:
+    # (n, robot, person) -> nearest robot capsule per body part -> the body / the offering arm.
+    d = capsule_distances(
+        robot_a[:n], robot_b[:n], robot_caps.radius[None, :], person_a[:n], person_b[:n], person_r[:n]
+    ).min(axis=1)
+    offering = person_offering[:n]
+    log["min_human_distance_m"] = np.where(offering, np.inf, d).min(axis=1)
+    hand = np.where(offering, d, np.inf).min(axis=1)
+    # Once the person has let go nothing is offered; the right hand (index 4) stands in.
+    log["min_hand_distance_m"] = np.where(offering.any(axis=1), hand, d[:, 4])
+    # The timed part ends here: the real-time factor covers the loop and the log's distances.
+    wall_s = time.perf_counter() - wall_start
+    cpu_s = time.thread_time() - cpu_start
+    if progress is not None:
+        progress(1.0)
     qdd_meas = log["qdd_meas"]
     log["jerk_meas"] = (
         np.vstack([np.zeros((1, dofs)), np.diff(qdd_meas, axis=0) / cycle_s]) if n > 1 else qdd_meas * 0
@@ -403,7 +422,9 @@ def simulate(
         log=log,
         events=events,
         cycle_ns=cycle_ns[:n],
+        cycle_cpu_ns=cycle_cpu_ns[:n],
         wall_s=wall_s,
+        cpu_s=cpu_s,
         simulated_s=n * cycle_s,
         outcome=outcome,
         handover_time_s=handover_time_s,

@@ -80,6 +80,18 @@ def _quat_z_to(direction: F64) -> F64:
     return q / norm(q)
 
 
+def _quats_z_to(direction: F64) -> F64:
+    """:func:`_quat_z_to` for every row of ``direction`` (n, 3) at once: (n, 4)."""
+    n = np.sqrt((direction * direction).sum(axis=1))
+    d = direction / np.maximum(n, 1e-12)[:, None]
+    w = 1.0 + d[:, 2]
+    q = np.stack([w, -d[:, 1], d[:, 0], np.zeros(len(d))], axis=1)
+    q /= np.maximum(np.sqrt((q * q).sum(axis=1)), 1e-12)[:, None]
+    q[w < 1e-9] = (0.0, 1.0, 0.0, 0.0)  # opposite: half a turn about x
+    q[n < 1e-12] = (1.0, 0.0, 0.0, 0.0)
+    return q
+
+
 def _arm_xml() -> tuple[ET.Element, ET.Element | None, ET.Element]:
     """The exported LWR-IV: its base body, its contact excludes and its actuators."""
     root = ET.fromstring(robot.lwr4().mjcf())
@@ -253,6 +265,8 @@ class Scene:
             return int(m.body_mocapid[body])
 
         self.person_mocap = [(mocap(body), cap) for body, cap, _ in _PERSON_SEGMENTS]
+        self._person_ids = np.array([i for i, _ in self.person_mocap])
+        self._head_row = [cap for _, cap in self.person_mocap].index("head")
         self.object_mocap = mocap("object")
         self.estimate_mocap = mocap("estimate_marker")
         self.measurement_mocap = mocap("measurement_marker")
@@ -283,14 +297,15 @@ class Scene:
     def set_person(self, state: PersonState) -> None:
         """Move the person's mocap bodies to ``state`` (fixed-length geoms centred on segments)."""
         caps = {c.name: c for c in state.capsules}
+        a = np.array([caps[name].a for _, name in self.person_mocap])
+        b = np.array([caps[name].b for _, name in self.person_mocap])
+        ids = self._person_ids
         d = self.data
-        for mocap_id, name in self.person_mocap:
-            c = caps[name]
-            d.mocap_pos[mocap_id] = 0.5 * (c.a + c.b)
-            if name == "head":
-                d.mocap_quat[mocap_id] = _head_quat(state.gaze)
-            else:
-                d.mocap_quat[mocap_id] = _quat_z_to(c.b - c.a)
+        d.mocap_pos[ids] = 0.5 * (a + b)
+        # The head's +z (the nose) points along the gaze; the limbs' +z along their segment.
+        direction = b - a
+        direction[self._head_row] = state.gaze
+        d.mocap_quat[ids] = _quats_z_to(direction)
 
     def set_object(self, center: F64, quat: F64 | None = None) -> None:
         self.data.mocap_pos[self.object_mocap] = center
@@ -320,17 +335,6 @@ class Scene:
         mujoco.mj_mulM(self.model, self.data, self._scratch, qdd_ref)
         self.data.qfrc_applied[:] = self.data.qfrc_bias + self._scratch
 
-    def contact_pairs(self) -> list[tuple[str, str]]:
-        """Names of the bodies in contact now (for messages and debugging)."""
-        m, d = self.model, self.data
-        out = []
-        for i in range(d.ncon):
-            c = d.contact[i]
-            b1 = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.geom_bodyid[c.geom1])) or "world"
-            b2 = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.geom_bodyid[c.geom2])) or "world"
-            out.append((b1, b2))
-        return out
-
     def robot_person_contacts(self) -> int:
         """Number of active contacts between a robot geom and a person geom."""
         d = self.data
@@ -343,11 +347,6 @@ class Scene:
             ):
                 n += 1
         return n
-
-
-def _head_quat(gaze: F64) -> F64:
-    """Head orientation whose +z (the nose) points along ``gaze`` and whose x stays level."""
-    return _quat_z_to(gaze)
 
 
 def yaw_quat(yaw_rad: float) -> F64:

@@ -80,7 +80,8 @@ impl Run {
         let t_s = self.t_s();
         let q = self.q;
         let qd = self.qd;
-        let obs = Observation { t_s, q_rad: &q, qd_rad_s: &qd, tau_ext_n_m: tau, vision, human, new_plan: plan };
+        let obs =
+            Observation { t_s, q_rad: &q, qd_rad_s: &qd, tau_ext_n_m: tau, vision, human, new_plan: plan };
         let status = self.controller.step(&obs, &mut self.command);
         let c = &self.command;
         self.q.copy_from_slice(&c.q_rad[..7]);
@@ -121,7 +122,8 @@ pub fn assert_limits(trace: &[Row], limits: &JointLimitSet) {
     for (k, row) in trace.iter().enumerate() {
         for i in 0..7 {
             assert!(
-                row.q[i] >= limits.position_min_rad[i] - 1e-9 && row.q[i] <= limits.position_max_rad[i] + 1e-9,
+                row.q[i] >= limits.position_min_rad[i] - 1e-9
+                    && row.q[i] <= limits.position_max_rad[i] + 1e-9,
                 "cycle {k} joint {i}: position {}",
                 row.q[i]
             );
@@ -147,7 +149,8 @@ pub fn assert_limits(trace: &[Row], limits: &JointLimitSet) {
                 );
                 // Velocity is the integral of acceleration: |dv| <= amax * T.
                 assert!(
-                    (row.qd[i] - prev.qd[i]).abs() <= limits.acceleration_max_rad_s2[i] * CYCLE_S * (1.0 + slack),
+                    (row.qd[i] - prev.qd[i]).abs()
+                        <= limits.acceleration_max_rad_s2[i] * CYCLE_S * (1.0 + slack),
                     "cycle {k} joint {i}: velocity jump"
                 );
             }
@@ -170,15 +173,19 @@ impl Lcg {
     }
 }
 
-/// A person standing at `x_m` in front of the robot, looking at the robot, with the right
-/// hand at `hand_m`.
+/// A person standing at `x_m` on the x axis, facing the robot base, with the hand at `hand_m`.
 pub fn person(t_s: Real, x_m: Real, hand_m: Vec3) -> Human {
-    let head = Vec3::new(x_m, 0.0, 1.6);
-    let shoulder = Vec3::new(x_m, -0.2, 1.4);
-    let mut h = Human::new(t_s, head, Vec3::new(-1.0, 0.0, -0.5), shoulder);
+    person_at(t_s, x_m, 0.0, hand_m)
+}
+
+/// The same person standing at `(x_m, y_m)`.
+pub fn person_at(t_s: Real, x_m: Real, y_m: Real, hand_m: Vec3) -> Human {
+    let head = Vec3::new(x_m, y_m, 1.6);
+    let shoulder = Vec3::new(x_m, y_m - 0.2, 1.4);
+    let mut h = Human::new(t_s, head, Vec3::new(-x_m.signum(), 0.0, -0.5), shoulder);
     let cap = |a: Vec3, b: Vec3, r: Real| BodyCapsule { a_in_base_m: a, b_in_base_m: b, radius_m: r };
     h.push_capsule(cap(head, head, 0.11));
-    h.push_capsule(cap(Vec3::new(x_m, 0.0, 0.9), Vec3::new(x_m, 0.0, 1.4), 0.17));
+    h.push_capsule(cap(Vec3::new(x_m, y_m, 0.9), Vec3::new(x_m, y_m, 1.4), 0.17));
     let elbow = shoulder + (hand_m - shoulder) * 0.5 + Vec3::new(0.0, 0.0, -0.05);
     h.push_capsule(cap(shoulder, elbow, 0.05));
     h.push_capsule(cap(elbow, hand_m, 0.04));

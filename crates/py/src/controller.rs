@@ -1,0 +1,439 @@
+//! Bindings of `lissom-controller`: `Controller`, `ControllerCommand` and `JointPlan`.
+//!
+//! `Controller.step(...)` converts the observation (numpy arrays, lists of measurements, a
+//! human dict) into the Rust `Observation`, runs `Controller::step`, and returns a
+//! `ControllerCommand`. The conversion allocates (it is Python); the Rust step does not. The
+//! time spent inside the Rust step is measured here, outside the controller crate, and
+//! reported as `ControllerCommand.step_ns` for benchmarks.
+use std::time::Instant;
+
+use lissom_controller::{
+    BodyCapsule, CapsuleClearance, Command, ControlPrimitive, Controller as RustController, ControllerConfig,
+    EventKind, Human, JointTrajectory, Mode, Observation, PlanUpdate, Status, StopCondition, SupervisorState,
+    Vec3, VisionMeasurement,
+};
+use numpy::{PyArray1, PyReadonlyArray2};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::errors::invalid_input;
+use crate::frames::{invalid, read_vec3};
+use crate::robot::PyRobotModel;
+
+fn read_vector(py: Python<'_>, field: &str, obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<f64>> {
+    let v: Vec<f64> = obj
+        .extract()
+        .map_err(|e| invalid(py, field, format!("{field} must be a sequence of {n} numbers: {e}")))?;
+    if v.len() != n {
+        return Err(invalid(py, field, format!("{field} must have {n} entries, got {}", v.len())));
+    }
+    Ok(v)
+}
+
+fn status_name(s: Status) -> &'static str {
+    match s {
+        Status::Idle => "idle",
+        Status::Executing => "executing",
+        Status::Done => "done",
+        Status::Suspended => "suspended",
+        Status::Replanning => "replanning",
+        Status::StopExternalTorque => "stop_external_torque",
+        Status::StopCollisionPredicted => "stop_collision_predicted",
+        Status::FaultNonFinite => "fault_non_finite",
+        Status::FaultLateCycle => "fault_late_cycle",
+        Status::FaultMissedCycle => "fault_missed_cycle",
+        Status::FaultTimeNotIncreasing => "fault_time_not_increasing",
+        Status::FaultPlanLimits => "fault_plan_limits",
+        Status::FaultPlanStart => "fault_plan_start",
+        Status::FaultObservationShape => "fault_observation_shape",
+        Status::FaultFollowingError => "fault_following_error",
+        Status::FaultPlanTooLong => "fault_plan_too_long",
+        Status::FaultInternal => "fault_internal",
+    }
+}
+
+fn state_name(s: SupervisorState) -> &'static str {
+    match s {
+        SupervisorState::Idle => "idle",
+        SupervisorState::Executing => "executing",
+        SupervisorState::Suspended => "suspended",
+        SupervisorState::Stopping => "stopping",
+        SupervisorState::Stopped => "stopped",
+        SupervisorState::Replanning => "replanning",
+        SupervisorState::Done => "done",
+    }
+}
+
+fn mode_name(m: Option<Mode>) -> Option<&'static str> {
+    m.map(|m| match m {
+        Mode::TargetTracking => "target_tracking",
+        Mode::TrajectoryTracking => "trajectory_tracking",
+        Mode::TrajectorySwitch => "trajectory_switch",
+    })
+}
+
+fn event_name(k: EventKind) -> &'static str {
+    match k {
+        EventKind::Started => "started",
+        EventKind::PlanAccepted => "plan_accepted",
+        EventKind::PlanRejected => "plan_rejected",
+        EventKind::SwitchScheduled => "switch_scheduled",
+        EventKind::Switched => "switched",
+        EventKind::PrimitiveStarted => "primitive_started",
+        EventKind::Suspended => "suspended",
+        EventKind::Resumed => "resumed",
+        EventKind::StopBegan => "stop_began",
+        EventKind::Stopped => "stopped",
+        EventKind::ReplanRequested => "replan_requested",
+        EventKind::Done => "done",
+        EventKind::Fault => "fault",
+        EventKind::SpeedFactor => "speed_factor",
+        EventKind::TorqueOverThreshold => "torque_over_threshold",
+        EventKind::Reset => "reset",
+    }
+}
+
+/// A main trajectory in joint space (jerk-limited pieces), for `Controller.step(new_plan=...)`.
+#[pyclass(module = "lissom._native", name = "JointPlan")]
+pub struct PyJointPlan {
+    inner: JointTrajectory,
+}
+
+#[pymethods]
+impl PyJointPlan {
+    /// Duration [s].
+    #[getter]
+    fn duration_s(&self) -> f64 {
+        self.inner.duration_s()
+    }
+
+    /// Number of pieces.
+    #[getter]
+    fn n_pieces(&self) -> usize {
+        self.inner.n_pieces()
+    }
+
+    /// `(q, qd, qdd)` at `t_s`.
+    fn sample<'py>(&self, py: Python<'py>, t_s: f64) -> ArrayTriple<'py> {
+        let mut s = lissom_controller::JointState::zero();
+        self.inner.sample(t_s, &mut s);
+        let n = self.inner.dofs();
+        (
+            PyArray1::from_slice(py, &s.q[..n]),
+            PyArray1::from_slice(py, &s.qd[..n]),
+            PyArray1::from_slice(py, &s.qdd[..n]),
+        )
+    }
+}
+
+type ArrayTriple<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
+/// What one `Controller.step` commands.
+#[pyclass(module = "lissom._native", name = "ControllerCommand", get_all)]
+pub struct PyCommand {
+    /// Joint positions for the next cycle [rad].
+    q: Py<PyArray1<f64>>,
+    /// Joint velocities [rad/s].
+    qd: Py<PyArray1<f64>>,
+    /// Joint accelerations [rad/s^2].
+    qdd: Py<PyArray1<f64>>,
+    /// Status name.
+    status: &'static str,
+    /// Status code (negative: fault).
+    status_code: i32,
+    /// Supervisor state.
+    state: &'static str,
+    /// Mode of the active primitive.
+    mode: Option<&'static str>,
+    /// Index of the active primitive.
+    primitive: Option<usize>,
+    /// `(t_s, kind, detail)` of the newest event.
+    last_event: Option<(f64, &'static str, i32)>,
+    /// Speed factor of the time law.
+    speed_factor: f64,
+    /// Smallest predicted clearance to the person [m].
+    clearance_m: f64,
+    /// Whether a new plan is requested.
+    replan_requested: bool,
+    /// Predicted target position [m], when tracked.
+    target: Option<Py<PyArray1<f64>>>,
+    /// Time spent inside the Rust `Controller::step` [ns] (measured by the binding).
+    step_ns: u64,
+}
+
+/// The reactive trajectory controller.
+#[pyclass(module = "lissom._native", name = "Controller", subclass)]
+pub struct PyController {
+    inner: Box<RustController>,
+    command: Command,
+    dofs: usize,
+}
+
+fn read_human(py: Python<'_>, d: &Bound<'_, PyAny>) -> PyResult<Human> {
+    let get = |key: &str| -> PyResult<Bound<'_, PyAny>> {
+        d.get_item(key).map_err(|_| invalid(py, "human", format!("human needs the key {key:?}")))
+    };
+    let mut h = Human::new(
+        get("t_s")?.extract().map_err(|_| invalid(py, "human.t_s", "human['t_s'] must be a number".into()))?,
+        read_vec3(py, "human.head", &get("head")?)?,
+        read_vec3(py, "human.gaze", &get("gaze")?)?,
+        read_vec3(py, "human.shoulder", &get("shoulder")?)?,
+    );
+    if let Ok(l) = d.get_item("looking") {
+        h.looking = l.extract::<Option<bool>>()?;
+    }
+    if let Ok(caps) = d.get_item("capsules") {
+        for c in caps.try_iter()? {
+            let c = c?;
+            let a = read_vec3(py, "human.capsules.a", &c.get_item(0)?)?;
+            let b = read_vec3(py, "human.capsules.b", &c.get_item(1)?)?;
+            let radius_m: f64 = c.get_item(2)?.extract()?;
+            if !h.push_capsule(BodyCapsule { a_in_base_m: a, b_in_base_m: b, radius_m }) {
+                return Err(invalid(py, "human.capsules", "too many body capsules".into()));
+            }
+        }
+    }
+    Ok(h)
+}
+
+#[pymethods]
+impl PyController {
+    #[new]
+    #[pyo3(signature = (robot, q0, cycle_s=0.01, *, cartesian_velocity_max_m_s=None, cartesian_acceleration_max_m_s2=None,
+        cartesian_jerk_max_m_s3=None, stop_clearance_m=None, slow_clearance_m=None, external_torque_n_m=None,
+        target_lost_s=None, max_suspended_s=None, max_primitive_s=None, measurement_noise_m=None,
+        process_noise=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        robot: PyRef<'_, PyRobotModel>,
+        q0: &Bound<'_, PyAny>,
+        cycle_s: f64,
+        cartesian_velocity_max_m_s: Option<f64>,
+        cartesian_acceleration_max_m_s2: Option<f64>,
+        cartesian_jerk_max_m_s3: Option<f64>,
+        stop_clearance_m: Option<f64>,
+        slow_clearance_m: Option<f64>,
+        external_torque_n_m: Option<&Bound<'_, PyAny>>,
+        target_lost_s: Option<f64>,
+        max_suspended_s: Option<f64>,
+        max_primitive_s: Option<f64>,
+        measurement_noise_m: Option<f64>,
+        process_noise: Option<f64>,
+    ) -> PyResult<Self> {
+        let model = robot.model().clone();
+        let n = model.dofs();
+        let q0 = read_vector(py, "q0", q0, n)?;
+        let mut c = ControllerConfig::new(&model, cycle_s);
+        let set = |dst: &mut f64, v: Option<f64>| {
+            if let Some(v) = v {
+                *dst = v;
+            }
+        };
+        set(&mut c.cartesian.velocity_max_m_s, cartesian_velocity_max_m_s);
+        set(&mut c.cartesian.acceleration_max_m_s2, cartesian_acceleration_max_m_s2);
+        set(&mut c.cartesian.jerk_max_m_s3, cartesian_jerk_max_m_s3);
+        set(&mut c.thresholds.stop_clearance_m, stop_clearance_m);
+        set(&mut c.thresholds.slow_clearance_m, slow_clearance_m);
+        set(&mut c.timeouts.target_lost_s, target_lost_s);
+        set(&mut c.tracker.lost_after_s, target_lost_s);
+        set(&mut c.timeouts.max_suspended_s, max_suspended_s);
+        set(&mut c.timeouts.max_primitive_s, max_primitive_s);
+        set(&mut c.tracker.measurement_noise_m, measurement_noise_m);
+        set(&mut c.tracker.process_noise, process_noise);
+        if let Some(t) = external_torque_n_m {
+            let t = read_vector(py, "external_torque_n_m", t, n)?;
+            c.thresholds.external_torque_n_m[..n].copy_from_slice(&t);
+        }
+        let monitor = Box::new(CapsuleClearance::new(&model));
+        let inner = RustController::new(model, c, monitor, &q0)
+            .map_err(|e| invalid_input(py, e.to_string(), None, None, None))?;
+        Ok(Self { inner: Box::new(inner), command: Command::new(n), dofs: n })
+    }
+
+    /// Load one mode-1 primitive: track the object (plus `offset`, base-frame axes) holding
+    /// the current tool orientation; with `stop_distance_m` it finishes within that distance.
+    #[pyo3(signature = (offset=None, stop_distance_m=None))]
+    fn track(&mut self, py: Python<'_>, offset: Option<&Bound<'_, PyAny>>, stop_distance_m: Option<f64>) -> PyResult<()> {
+        let offset = match offset {
+            Some(o) => read_vec3(py, "offset", o)?,
+            None => Vec3::zeros(),
+        };
+        let n = self.dofs;
+        let q = self.inner.commanded().q;
+        let pose = self.inner.model().base_from_flange(&q[..n]).map_err(|e| invalid(py, "q", e.to_string()))?;
+        let rotation = lissom_frames::Rotation::from_rotation_matrix(&pose.rotation);
+        let stop = match stop_distance_m {
+            Some(d) => StopCondition::WithinDistance { distance_m: d, speed_m_s: 0.05 },
+            None => StopCondition::Never,
+        };
+        let p = ControlPrimitive::track_object(offset, rotation, stop);
+        if !self.inner.load(&JointTrajectory::with_capacity(n), &[p]) {
+            return Err(invalid(py, "track", "cannot load a task while a fault is latched".into()));
+        }
+        Ok(())
+    }
+
+    /// A rest-to-rest jerk-limited plan through `waypoints` (shape (N, dofs)) at
+    /// `speed_fraction` of the joint limits.
+    #[pyo3(signature = (waypoints, speed_fraction=0.5))]
+    fn plan_waypoints(&self, py: Python<'_>, waypoints: PyReadonlyArray2<'_, f64>, speed_fraction: f64) -> PyResult<PyJointPlan> {
+        let w = waypoints.as_array();
+        if w.ncols() != self.dofs {
+            return Err(invalid(py, "waypoints", format!("waypoints must have {} columns", self.dofs)));
+        }
+        let rows: Vec<Vec<f64>> = w.rows().into_iter().map(|r| r.to_vec()).collect();
+        let refs: Vec<&[f64]> = rows.iter().map(|r| r.as_slice()).collect();
+        JointTrajectory::through_waypoints(&refs, &self.inner.config().joint_limits, speed_fraction)
+            .map(|inner| PyJointPlan { inner })
+            .map_err(|e| invalid(py, "waypoints", e.to_string()))
+    }
+
+    /// One control cycle.
+    #[pyo3(signature = (t_s, q, qd, *, tau_ext=None, vision=None, human=None, new_plan=None, plan_t1_s=None,
+        object_in_base=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        t_s: f64,
+        q: &Bound<'_, PyAny>,
+        qd: &Bound<'_, PyAny>,
+        tau_ext: Option<&Bound<'_, PyAny>>,
+        vision: Option<&Bound<'_, PyAny>>,
+        human: Option<&Bound<'_, PyAny>>,
+        new_plan: Option<PyRef<'_, PyJointPlan>>,
+        plan_t1_s: Option<f64>,
+        object_in_base: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<PyCommand> {
+        let n = self.dofs;
+        // Non-finite values pass through on purpose: the controller's fault handling is the
+        // documented answer to them (a safe stop with a status code), not a Python exception.
+        let q: Vec<f64> = q.extract().map_err(|_| invalid(py, "q", "q must be a sequence of numbers".into()))?;
+        let qd: Vec<f64> = qd.extract().map_err(|_| invalid(py, "qd", "qd must be a sequence of numbers".into()))?;
+        let tau: Option<Vec<f64>> = tau_ext.map(|t| t.extract()).transpose()?;
+        let mut measurements = Vec::new();
+        if let Some(v) = vision {
+            for m in v.try_iter()? {
+                let (t, p): (f64, [f64; 3]) = m?.extract().map_err(|_| {
+                    invalid(py, "vision", "vision must be a list of (t_s, [x, y, z]) measurements".into())
+                })?;
+                measurements.push(VisionMeasurement { t_s: t, object_in_base_m: Vec3::from(p) });
+            }
+        }
+        let human = match human {
+            Some(h) if !h.is_none() => Some(read_human(py, h)?),
+            _ => None,
+        };
+        let object = match object_in_base {
+            Some(o) => Some(read_vec3(py, "object_in_base", o)?),
+            None => None,
+        };
+        let plan = new_plan.as_ref().map(|p| PlanUpdate {
+            t1_s: plan_t1_s.unwrap_or(t_s),
+            trajectory: &p.inner,
+            object_in_base_m: object,
+        });
+        let obs = Observation {
+            t_s,
+            q_rad: &q,
+            qd_rad_s: &qd,
+            tau_ext_n_m: tau.as_deref(),
+            vision: &measurements,
+            human: human.as_ref(),
+            new_plan: plan,
+        };
+        let start = Instant::now();
+        let status = self.inner.step(&obs, &mut self.command);
+        let step_ns = start.elapsed().as_nanos() as u64;
+        let c = &self.command;
+        Ok(PyCommand {
+            q: PyArray1::from_slice(py, &c.q_rad[..n]).unbind(),
+            qd: PyArray1::from_slice(py, &c.qd_rad_s[..n]).unbind(),
+            qdd: PyArray1::from_slice(py, &c.qdd_rad_s2[..n]).unbind(),
+            status: status_name(status),
+            status_code: status as i32,
+            state: state_name(c.state),
+            mode: mode_name(c.mode),
+            primitive: c.primitive,
+            last_event: c.last_event.map(|e| (e.t_s, event_name(e.kind), e.detail)),
+            speed_factor: c.speed_factor,
+            clearance_m: c.clearance_m,
+            replan_requested: c.replan_requested,
+            target: c.target_in_base_m.map(|t| PyArray1::from_slice(py, t.as_slice()).unbind()),
+            step_ns,
+        })
+    }
+
+    /// Clear a latched fault or stop (outside the cycle).
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+
+    /// Status name of the last cycle.
+    #[getter]
+    fn status(&self) -> &'static str {
+        status_name(self.inner.status())
+    }
+
+    /// Supervisor state.
+    #[getter]
+    fn state(&self) -> &'static str {
+        state_name(self.inner.state())
+    }
+
+    /// Mode in force.
+    #[getter]
+    fn mode(&self) -> Option<&'static str> {
+        mode_name(self.inner.mode())
+    }
+
+    /// Index of the active primitive.
+    #[getter]
+    fn active_primitive(&self) -> Option<usize> {
+        self.inner.active_primitive()
+    }
+
+    /// Number of primitives of the task.
+    #[getter]
+    fn n_primitives(&self) -> usize {
+        self.inner.primitives().len()
+    }
+
+    /// Newest event `(t_s, kind, detail)`.
+    #[getter]
+    fn last_event(&self) -> Option<(f64, &'static str, i32)> {
+        self.inner.events().last().map(|e| (e.t_s, event_name(e.kind), e.detail))
+    }
+
+    /// The event log, oldest first, as `(t_s, kind, detail)` tuples.
+    fn events<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let items: Vec<(f64, &'static str, i32)> =
+            self.inner.events().iter().map(|e| (e.t_s, event_name(e.kind), e.detail)).collect();
+        PyList::new(py, items)
+    }
+
+    /// The configuration's main values, as a dict.
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let c = self.inner.config();
+        let d = PyDict::new(py);
+        d.set_item("cycle_s", c.cycle_s)?;
+        d.set_item("cartesian_velocity_max_m_s", c.cartesian.velocity_max_m_s)?;
+        d.set_item("stop_clearance_m", c.thresholds.stop_clearance_m)?;
+        d.set_item("slow_clearance_m", c.thresholds.slow_clearance_m)?;
+        d.set_item("target_lost_s", c.timeouts.target_lost_s)?;
+        d.set_item("max_suspended_s", c.timeouts.max_suspended_s)?;
+        let l = &c.joint_limits;
+        d.set_item("velocity_max_rad_s", l.velocity_max_rad_s[..l.dofs].to_vec())?;
+        d.set_item("acceleration_max_rad_s2", l.acceleration_max_rad_s2[..l.dofs].to_vec())?;
+        d.set_item("jerk_max_rad_s3", l.jerk_max_rad_s3[..l.dofs].to_vec())?;
+        Ok(d)
+    }
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyController>()?;
+    m.add_class::<PyCommand>()?;
+    m.add_class::<PyJointPlan>()?;
+    Ok(())
+}

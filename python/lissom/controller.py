@@ -1,0 +1,188 @@
+"""The reactive trajectory controller (He, Sidobre and Zhao 2015): one ``step`` per cycle.
+
+>>> import numpy as np
+>>> from lissom import robot
+>>> from lissom.controller import Controller, ControllerConfig
+>>> arm = robot.lwr4()
+>>> q0 = np.array([0.0, 0.6, 0.0, -1.3, 0.0, 0.9, 0.0])
+>>> ctl = Controller(ControllerConfig(robot=arm, q0=q0, cycle_s=0.01))
+>>> ctl.track()                       # one mode-1 primitive: follow the tracked object
+>>> cmd = ctl.step(Observation(t_s=0.0, q=q0, qd=np.zeros(7),
+...                            vision=[(0.0, [-0.5, -0.1, 0.5])]))
+>>> cmd.state, cmd.mode
+('executing', 'target_tracking')
+
+Time comes in the observation (``t_s``); nothing reads a clock. Commands keep the joint
+position, velocity, acceleration and jerk limits. Bad numbers in an observation are not
+exceptions: they are faults with a status code (``cmd.status`` starts with ``"fault_"``) and a
+safe stop, latched until :meth:`Controller.reset`.
+
+Statuses: ``idle``, ``executing``, ``done``, ``suspended``, ``replanning``, the stops
+``stop_external_torque`` and ``stop_collision_predicted``, and the faults ``fault_non_finite``,
+``fault_late_cycle``, ``fault_missed_cycle``, ``fault_time_not_increasing``,
+``fault_plan_limits``, ``fault_plan_start``, ``fault_observation_shape``,
+``fault_following_error``, ``fault_plan_too_long``, ``fault_internal``.
+Supervisor states: ``idle``, ``executing``, ``suspended``, ``stopping``, ``stopped``,
+``replanning``, ``done``. Modes: ``target_tracking`` (1), ``trajectory_tracking`` (2),
+``trajectory_switch`` (3).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from lissom import _native
+from lissom._native import ControllerCommand, JointPlan
+
+__all__ = ["Controller", "ControllerCommand", "ControllerConfig", "Human", "JointPlan", "Observation"]
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """What a :class:`Controller` is built from. ``None`` keeps the documented default.
+
+    ``robot`` is a :class:`lissom.robot.RobotModel` (its joint limits are the command limits),
+    ``q0`` the starting joint positions, ``cycle_s`` the control period. Cartesian limits of
+    modes 1 and 2 (defaults 0.4 m/s, 1 m/s^2, 5 m/s^3), thresholds (stop below
+    ``stop_clearance_m`` = 0.05 m predicted clearance, slow down below ``slow_clearance_m`` =
+    0.3 m, external torque per joint, default 15% of the torque limit) and timeouts (target
+    lost after ``target_lost_s`` = 0.3 s, MaxLoop after ``max_suspended_s`` = 5 s suspended or
+    ``max_primitive_s`` = 30 s in one primitive). ``measurement_noise_m`` and ``process_noise``
+    configure the object tracker (constant velocity model).
+    """
+
+    robot: _native.RobotModel
+    q0: npt.ArrayLike
+    cycle_s: float = 0.01
+    cartesian_velocity_max_m_s: float | None = None
+    cartesian_acceleration_max_m_s2: float | None = None
+    cartesian_jerk_max_m_s3: float | None = None
+    stop_clearance_m: float | None = None
+    slow_clearance_m: float | None = None
+    external_torque_n_m: Sequence[float] | None = None
+    target_lost_s: float | None = None
+    max_suspended_s: float | None = None
+    max_primitive_s: float | None = None
+    measurement_noise_m: float | None = None
+    process_noise: float | None = None
+
+
+@dataclass
+class Human:
+    """The person, in the robot base frame: head, gaze direction, the shoulder of the arm that
+    takes part, body capsules ``(a, b, radius)`` and whether they attend (``None``: from gaze)."""
+
+    t_s: float
+    head: npt.ArrayLike
+    gaze: npt.ArrayLike
+    shoulder: npt.ArrayLike
+    capsules: Sequence[tuple[npt.ArrayLike, npt.ArrayLike, float]] = ()
+    looking: bool | None = None
+
+    def as_dict(self) -> dict:
+        return {
+            "t_s": self.t_s,
+            "head": np.asarray(self.head, float),
+            "gaze": np.asarray(self.gaze, float),
+            "shoulder": np.asarray(self.shoulder, float),
+            "capsules": [(np.asarray(a, float), np.asarray(b, float), float(r)) for a, b, r in self.capsules],
+            "looking": self.looking,
+        }
+
+
+@dataclass
+class Observation:
+    """One cycle's input: time, measured joints, optional external torques, the object
+    measurements ``(capture_t_s, [x, y, z])`` that arrived since the last cycle, the person,
+    and optionally a new main trajectory to switch to at ``plan_t1_s`` (mode 3), with the object
+    position used to segment it into primitives."""
+
+    t_s: float
+    q: npt.ArrayLike
+    qd: npt.ArrayLike
+    tau_ext: npt.ArrayLike | None = None
+    vision: Sequence[tuple[float, npt.ArrayLike]] = field(default_factory=list)
+    human: Human | None = None
+    new_plan: JointPlan | None = None
+    plan_t1_s: float | None = None
+    object_in_base: npt.ArrayLike | None = None
+
+
+class Controller:
+    """The controller. ``step(observation) -> ControllerCommand`` (``q``, ``qd``, ``qdd``,
+    ``status``, ``status_code``, ``state``, ``mode``, ``primitive``, ``last_event``,
+    ``speed_factor``, ``clearance_m``, ``replan_requested``, ``target``, ``step_ns``)."""
+
+    def __init__(self, config: ControllerConfig) -> None:
+        c = config
+        self.config = config
+        self._native = _native.Controller(
+            c.robot,
+            np.asarray(c.q0, float).tolist(),
+            c.cycle_s,
+            cartesian_velocity_max_m_s=c.cartesian_velocity_max_m_s,
+            cartesian_acceleration_max_m_s2=c.cartesian_acceleration_max_m_s2,
+            cartesian_jerk_max_m_s3=c.cartesian_jerk_max_m_s3,
+            stop_clearance_m=c.stop_clearance_m,
+            slow_clearance_m=c.slow_clearance_m,
+            external_torque_n_m=None if c.external_torque_n_m is None else list(c.external_torque_n_m),
+            target_lost_s=c.target_lost_s,
+            max_suspended_s=c.max_suspended_s,
+            max_primitive_s=c.max_primitive_s,
+            measurement_noise_m=c.measurement_noise_m,
+            process_noise=c.process_noise,
+        )
+
+    def step(self, observation: Observation) -> ControllerCommand:
+        o = observation
+        return self._native.step(
+            o.t_s,
+            np.asarray(o.q, float).tolist(),
+            np.asarray(o.qd, float).tolist(),
+            tau_ext=None if o.tau_ext is None else np.asarray(o.tau_ext, float).tolist(),
+            vision=[(float(t), np.asarray(p, float).tolist()) for t, p in o.vision],
+            human=None if o.human is None else o.human.as_dict(),
+            new_plan=o.new_plan,
+            plan_t1_s=o.plan_t1_s,
+            object_in_base=None if o.object_in_base is None else np.asarray(o.object_in_base, float),
+        )
+
+    def track(self, offset: npt.ArrayLike | None = None, stop_distance_m: float | None = None) -> None:
+        """Load one mode-1 primitive that follows the tracked object (plus ``offset``)."""
+        self._native.track(None if offset is None else np.asarray(offset, float), stop_distance_m)
+
+    def plan_waypoints(self, waypoints: npt.ArrayLike, speed_fraction: float = 0.5) -> JointPlan:
+        """A jerk-limited rest-to-rest plan through joint-space waypoints (N, dofs)."""
+        return self._native.plan_waypoints(np.asarray(waypoints, float), speed_fraction)
+
+    def reset(self) -> None:
+        """Clear a latched fault or stop; the next cycle starts from the measured state."""
+        self._native.reset()
+
+    def events(self) -> list[tuple[float, str, int]]:
+        """The event log, oldest first: ``(t_s, kind, detail)``."""
+        return self._native.events()
+
+    @property
+    def status(self) -> str:
+        return self._native.status
+
+    @property
+    def state(self) -> str:
+        return self._native.state
+
+    @property
+    def mode(self) -> str | None:
+        return self._native.mode
+
+    @property
+    def active_primitive(self) -> int | None:
+        return self._native.active_primitive
+
+    @property
+    def last_event(self) -> tuple[float, str, int] | None:
+        return self._native.last_event
