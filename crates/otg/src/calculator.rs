@@ -68,7 +68,7 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
         // reach arbitrarily far (so that it can synchronize); otherwise it brakes first.
         let mut direct = None;
         if !brake.is_empty() && !velocity_interface && within_limits(v0, a0, &lim) {
-            let p = DofProblem::new(v0, a0, vf, af, pf - p0, lim, false);
+            let p = DofProblem::new(v0, a0, vf, af, pf - p0, lim, false).with_goal_scale(p0.abs() + pf.abs());
             if let Some(f) = analyze(&p).filter(|f| f.reaches_infinity()) {
                 direct = Some((p, f));
             }
@@ -81,7 +81,8 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
             None => {
                 let after = brake.run(v0, a0);
                 let p =
-                    DofProblem::new(after.v, after.a, vf, af, pf - (p0 + after.p), lim, velocity_interface);
+                    DofProblem::new(after.v, after.a, vf, af, pf - (p0 + after.p), lim, velocity_interface)
+                        .with_goal_scale(if velocity_interface { v0.abs() } else { p0.abs() + pf.abs() });
                 // Only the minimum is needed up front; gaps above it are looked up when a
                 // candidate duration lands beyond what this scan classified.
                 let f = analyze_until(&p, true).ok_or(PlanError::ExtremalProfile { dof: i })?;

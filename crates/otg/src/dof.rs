@@ -23,6 +23,9 @@ pub struct DofProblem {
     pub lim: Limits,
     /// `true` for the velocity interface (position free).
     pub velocity_interface: bool,
+    /// Size of the absolute positions (or velocities) the goal was computed from, for the
+    /// round-off allowed on it.
+    pub goal_scale: Real,
     /// Farthest reach forward.
     up: Reacher,
     /// Farthest reach backward (the mirrored problem).
@@ -55,7 +58,8 @@ impl DofProblem {
     ) -> Self {
         let up = Reacher::new(v0, a0, vf, af, &lim);
         let down = Reacher::new(-v0, -a0, -vf, -af, &lim.mirrored());
-        Self { v0, a0, vf, af, pd, lim, velocity_interface, up, down }
+        let goal_scale = 1.0 + if velocity_interface { v0.abs() + vf.abs() } else { pd.abs() };
+        Self { v0, a0, vf, af, pd, lim, velocity_interface, goal_scale, up, down }
     }
 
     /// What must be hit exactly: the displacement, or the velocity change.
@@ -68,10 +72,19 @@ impl DofProblem {
         }
     }
 
-    /// Tolerance on the goal within which a duration counts as feasible.
+    /// The same problem, with the goal known to carry the round-off of absolute values of
+    /// size `scale` (positions of 1e3 carry about 1e-13 each).
+    pub fn with_goal_scale(mut self, scale: Real) -> Self {
+        self.goal_scale = self.goal_scale.max(1.0 + scale.abs());
+        self
+    }
+
+    /// Tolerance on the goal within which a duration counts as feasible: a few hundred units
+    /// of round-off of the values the goal came from. A state sampled from a trajectory carries
+    /// that much, and the end state then misses by at most this (1e-9 at positions of 1e3).
     #[inline]
     pub fn goal_tolerance(&self) -> Real {
-        1e-12 * (1.0 + self.goal().abs())
+        1e-12 * self.goal_scale
     }
 
     /// Reachable interval of the outcome at duration `t`, or `None` if `t` is too short for
