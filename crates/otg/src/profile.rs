@@ -174,7 +174,9 @@ impl Profile {
         for k in 0..self.n {
             let t0 = if k == 0 { 0.0 } else { self.t_end[k - 1] };
             consider(self.p[k + 1], self.t_end[k]);
-            // Interior zeros of v(t) = v + a t + j t^2 / 2.
+            // Interior zeros of v(t) = v + a t + j t^2 / 2, in the cancellation-free form
+            // (q = -(a + sign(a) sqrt(a^2 - 2 j v)), roots q / j and 2 v / q), which stays
+            // accurate when j is tiny next to a (blended profiles have such pieces).
             let (v, a, j) = (self.v[k], self.a[k], self.jerk[k]);
             let mut roots = [Real::NAN; 2];
             if j == 0.0 {
@@ -184,8 +186,11 @@ impl Profile {
             } else {
                 let disc = a * a - 2.0 * j * v;
                 if disc >= 0.0 {
-                    let s = disc.sqrt();
-                    roots = [(-a + s) / j, (-a - s) / j];
+                    let sign = if a >= 0.0 { 1.0 } else { -1.0 };
+                    let q = -(a + sign * disc.sqrt());
+                    if q != 0.0 {
+                        roots = [q / j, 2.0 * v / q];
+                    }
                 }
             }
             for tz in roots {
