@@ -164,12 +164,13 @@ fn accept(s: &Shape, t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limi
 /// Small negative times from round-off are zero; clearly negative ones reject the case.
 /// States sampled from a trajectory carry its integration round-off, which near a profile's
 /// edge (a piece of zero length) shows up as piece times of about -1e-13; the end-state check
-/// in [`Ramps::value`] still bounds what the snapping costs.
+/// in [`Ramps::value`] still bounds what the snapping costs. The allowance is relative to the
+/// duration, so that very short profiles keep their exact length.
 #[inline]
 fn time(x: Real, scale: Real) -> Option<Real> {
     if x >= 0.0 {
         Some(x)
-    } else if x >= -1e-11 * (1.0 + scale) {
+    } else if x >= -(1e-15 + 1e-11 * scale.abs()) {
         Some(0.0)
     } else {
         None
