@@ -374,7 +374,9 @@ class CollisionWorld:
     def set_human(self, joints: npt.ArrayLike, radii: npt.ArrayLike) -> None: ...
     def clear_human(self) -> None: ...
     def human_capsules(self) -> list[tuple[str, _F64, _F64, float]]: ...
-    def clearance(self, q: npt.ArrayLike, *, check_self: bool = False) -> dict[str, dict[str, object] | None]: ...
+    def clearance(
+        self, q: npt.ArrayLike, *, check_self: bool = False
+    ) -> dict[str, dict[str, object] | None]: ...
     def sweep_path(
         self,
         configurations: npt.ArrayLike,
@@ -491,7 +493,7 @@ class ControllerCommand:
 class Controller:
     def __init__(
         self,
-        robot: RobotModel,
+        robot: Any,  # lissom.robot.RobotModel
         q0: Sequence[float],
         cycle_s: float = 0.01,
         *,

@@ -213,7 +213,9 @@ def _proximity(d: dict[str, Any] | None) -> Proximity | None:
 def _report(d: dict[str, Any]) -> SweepReport:
     v = d["first_violation"]
     return SweepReport(
-        first_violation=None if v is None else Violation(**v), min_slack_m=d["min_slack_m"], samples=d["samples"]
+        first_violation=None if v is None else Violation(**v),
+        min_slack_m=d["min_slack_m"],
+        samples=d["samples"],
     )
 
 
@@ -234,7 +236,9 @@ class World:
     world_from_base: npt.ArrayLike = field(default_factory=lambda: np.eye(4))
 
     def __post_init__(self) -> None:
-        self._native = _native.CollisionWorld(self.arm._native, np.asarray(self.world_from_base, dtype=np.float64))
+        self._native = _native.CollisionWorld(
+            self.arm._native, np.asarray(self.world_from_base, dtype=np.float64)
+        )
 
     @property
     def dofs(self) -> int:
@@ -269,7 +273,9 @@ class World:
     def add_capsule(self, *, a_in_world: npt.ArrayLike, b_in_world: npt.ArrayLike, radius_m: float) -> int:
         """Adds a capsule (segment a-b, radius); returns its index."""
         return self._native.add_capsule(
-            np.asarray(a_in_world, dtype=np.float64), np.asarray(b_in_world, dtype=np.float64), float(radius_m)
+            np.asarray(a_in_world, dtype=np.float64),
+            np.asarray(b_in_world, dtype=np.float64),
+            float(radius_m),
         )
 
     def clear_obstacles(self) -> None:
@@ -298,7 +304,9 @@ class World:
     def sweep_path(self, configurations: npt.ArrayLike, *, margins: Margins | None = None) -> SweepReport:
         """Swept check of waypoints (n, dofs) joined by straight joint-space lines."""
         m = margins or Margins()
-        return _report(self._native.sweep_path(np.asarray(configurations, dtype=np.float64), **_margin_kwargs(m)))
+        return _report(
+            self._native.sweep_path(np.asarray(configurations, dtype=np.float64), **_margin_kwargs(m))
+        )
 
     def sweep_trajectory(
         self,

@@ -37,6 +37,7 @@ import numpy.typing as npt
 
 from lissom import _native
 from lissom._native import ControllerCommand, JointPlan
+from lissom.robot import Arm
 
 __all__ = ["Controller", "ControllerCommand", "ControllerConfig", "Human", "JointPlan", "Observation"]
 
@@ -45,7 +46,7 @@ __all__ = ["Controller", "ControllerCommand", "ControllerConfig", "Human", "Join
 class ControllerConfig:
     """What a :class:`Controller` is built from. ``None`` keeps the documented default.
 
-    ``robot`` is a :class:`lissom.robot.RobotModel` (its joint limits are the command limits),
+    ``robot`` is a :class:`lissom.robot.Arm` (its joint limits are the command limits),
     ``q0`` the starting joint positions, ``cycle_s`` the control period. Cartesian limits of
     modes 1 and 2 (defaults 0.4 m/s, 1 m/s^2, 5 m/s^3), thresholds (stop below
     ``stop_clearance_m`` = 0.05 m predicted clearance, slow down below ``slow_clearance_m`` =
@@ -55,7 +56,7 @@ class ControllerConfig:
     configure the object tracker (constant velocity model).
     """
 
-    robot: _native.RobotModel
+    robot: Arm
     q0: npt.ArrayLike
     cycle_s: float = 0.01
     cartesian_velocity_max_m_s: float | None = None
@@ -121,7 +122,7 @@ class Controller:
         c = config
         self.config = config
         self._native = _native.Controller(
-            c.robot,
+            c.robot._native,
             np.asarray(c.q0, float).tolist(),
             c.cycle_s,
             cartesian_velocity_max_m_s=c.cartesian_velocity_max_m_s,

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import math
 
+import lissom
 import numpy as np
 import pytest
-
-import lissom
 from lissom import collision, robot
 
 UPRIGHT = np.zeros(7)
@@ -83,7 +82,9 @@ def test_sweep_catches_a_pole_the_endpoints_miss() -> None:
     assert (v.other_kind, v.other) == ("obstacle", 0)
     # The violation is never reported after the first densely sampled one.
     first = next(
-        s for s in np.linspace(0.0, 1.0, 2001) if world.clearance(start + s * (goal - start)).min_distance_m < 0.02
+        s
+        for s in np.linspace(0.0, 1.0, 2001)
+        if world.clearance(start + s * (goal - start)).min_distance_m < 0.02
     )
     assert v.at <= first + 1e-12
     assert v.at >= first - 2.0 / 64.0
@@ -109,7 +110,9 @@ def test_trajectory_sweep_with_a_python_callable() -> None:
     assert clear.is_clear and clear.min_slack_m > 0.0
     hit = world.sweep_trajectory(trajectory, t_start_s=0.0, horizon_s=duration, step_s=0.25)
     assert hit.first_violation is not None
-    first = next(t for t in np.linspace(0.0, duration, 2001) if world.clearance(trajectory(t)).min_distance_m < 0.02)
+    first = next(
+        t for t in np.linspace(0.0, duration, 2001) if world.clearance(trajectory(t)).min_distance_m < 0.02
+    )
     assert hit.first_violation.at <= first
 
     def broken(t: float) -> np.ndarray:
@@ -124,7 +127,9 @@ def test_person_speed_makes_the_margin_grow() -> None:
     world.set_human(collision.HumanJoints.standing(0.6, 0.0))
     gap = world.clearance(UPRIGHT).min_distance_m
     margins = collision.Margins(human_m=0.05, human_speed_m_s=1.0)
-    report = world.sweep_trajectory(lambda t: UPRIGHT, t_start_s=0.0, horizon_s=1.0, step_s=0.05, margins=margins)
+    report = world.sweep_trajectory(
+        lambda t: UPRIGHT, t_start_s=0.0, horizon_s=1.0, step_s=0.05, margins=margins
+    )
     assert report.first_violation is not None
     # 0.05 + 1.0 t exceeds the gap at t = gap - 0.05; never reported later than that.
     assert gap - 0.05 - 0.05 / 64 - 1e-9 <= report.first_violation.at <= gap - 0.05

@@ -6,10 +6,9 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+import lissom
 import numpy as np
 import pytest
-
-import lissom
 from lissom import collision, planner, robot
 
 START = np.array([-1.2, -0.9, 0.0, 0.6, 0.0, -0.5, 0.0])
@@ -32,13 +31,17 @@ def densely_clear(world: collision.World, path: np.ndarray, per_segment: int) ->
         for s in np.linspace(0.0, 1.0, per_segment):
             c = world.clearance(a + s * (b - a))
             assert c.human is not None and c.obstacles is not None
-            smallest = min(smallest, c.human.distance_m - MARGINS.human_m, c.obstacles.distance_m - MARGINS.obstacle_m)
+            smallest = min(
+                smallest, c.human.distance_m - MARGINS.human_m, c.obstacles.distance_m - MARGINS.obstacle_m
+            )
     return smallest
 
 
 def test_path_around_a_box_is_clear_at_dense_sampling() -> None:
     world = boxed_world()
-    assert not world.sweep_path(np.stack([START, GOAL]), margins=MARGINS).is_clear, "the box must be in the way"
+    assert not world.sweep_path(np.stack([START, GOAL]), margins=MARGINS).is_clear, (
+        "the box must be in the way"
+    )
     path = planner.plan_path(world, START, GOAL, seed=7, margins=MARGINS)
     assert path.shape[1] == 7 and path.shape[0] >= 3
     np.testing.assert_array_equal(path[0], START)
@@ -92,7 +95,9 @@ def test_goal_in_collision_is_a_typed_error() -> None:
     with pytest.raises(planner.GoalInCollisionError) as goal_error:
         planner.plan_path(world, START, inside, seed=1, margins=MARGINS)
     assert goal_error.value.violation["other_kind"] == "obstacle"
-    assert isinstance(goal_error.value, planner.PathPlanningError) and isinstance(goal_error.value, lissom.LissomError)
+    assert isinstance(goal_error.value, planner.PathPlanningError) and isinstance(
+        goal_error.value, lissom.LissomError
+    )
     with pytest.raises(planner.StartInCollisionError):
         planner.plan_path(world, inside, GOAL, seed=1, margins=MARGINS)
 

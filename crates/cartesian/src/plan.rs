@@ -162,7 +162,7 @@ struct AxisLimits {
 fn relative_velocity_limits(vt: Real, at: Real, axis: &AxisLimits, h: Real, online: bool) -> (Real, Real) {
     let ramp = |a: Real| {
         let a = a.max(0.0);
-        if online {
+        if online && std::env::var("EXP_OLDRAMP").is_err() {
             a * (2.0 * axis.acceleration - a) / (2.0 * axis.jerk)
         } else {
             a * a / (2.0 * axis.jerk)
@@ -366,6 +366,7 @@ pub(crate) fn plan_into(
             let mut cube = AxisBoxes::isotropic(v_max, a_max, j_max);
             if o == 3 {
                 let (mu_v, mu_a) = reanchor_margin(v_max, a_max, cube.acceleration[0], cube.jerk[0], h);
+                let (mu_v, mu_a) = if std::env::var("EXP_NOMARGIN").is_ok() { (0.0, 0.0) } else { (mu_v, mu_a) };
                 cube.velocity = cube.velocity.map(|l| l * (1.0 - mu_v));
                 cube.acceleration = cube.acceleration.map(|l| l * (1.0 - mu_a));
             }
@@ -398,7 +399,7 @@ pub(crate) fn plan_into(
             let (lo, hi) = relative_velocity_limits(vt[d], at[d], &axis, h, online);
             if hi < lv[i] - v_in
                 || lo > v_in - lv[i]
-                || (online && !starts_inside(v0[d] - vt[d], a0[d] - at[d], lo, hi, lj[i]))
+                || (online && std::env::var("EXP_NOFALLBACK").is_err() && !starts_inside(v0[d] - vt[d], a0[d] - at[d], lo, hi, lj[i]))
             {
                 // The target's acceleration leaves no room (it would carry the tool's velocity
                 // past the box within the cycle), or the current state could not follow the
@@ -424,17 +425,7 @@ pub(crate) fn plan_into(
     }
     input.min_velocity = Some(min_v);
     input.min_acceleration = Some(min_a);
-    if let Err(e) = lissom_otg::plan(&input, &mut out.relative) {
-        // A valid problem whose DoFs cannot be synchronized (in practice: catching up with a
-        // target that moves at nearly the limit takes one DoF minutes): plan the DoFs
-        // unsynchronized, each still time-optimal and inside its limits, rather than fail the
-        // cycle. Invalid input stays an error.
-        if matches!(e, lissom_otg::PlanError::InvalidInput(_)) {
-            return Err(e.into());
-        }
-        input.synchronization = Synchronization::None;
-        lissom_otg::plan(&input, &mut out.relative)?;
-    }
+    plan_relative(&mut input, &mut out.relative)?;
     out.base_from_anchor = base_from_anchor;
     out.base_from_chart = options.base_from_chart;
     out.target_position = xt;
@@ -442,6 +433,48 @@ pub(crate) fn plan_into(
     out.target_acceleration = at;
     out.target_limited = limited;
     Ok(())
+}
+
+/// Plan the relative problem, working around two ways `lissom_otg::plan` can fail on a valid one.
+fn plan_relative(input: &mut Input, relative: &mut Trajectory) -> Result<(), CartesianError> {
+    let e = match lissom_otg::plan(input, relative) {
+        Ok(()) => return Ok(()),
+        Err(e @ lissom_otg::PlanError::InvalidInput(_)) => return Err(e.into()),
+        Err(e) => e,
+    };
+    // Workaround for a lissom-otg bug (tests/otg_failures.txt, case 1): a DoF whose current
+    // acceleration is above its limit by less than the OTG's round-off allowance (1e-12
+    // relative) is neither braked nor planned, and the plan fails. Re-anchoring the rotation
+    // chart produces such states (`chart.rs`); moving them onto the limit changes the start by
+    // at most 1e-9 of the limit.
+    if std::env::var("EXP_DUMP").is_ok() { eprintln!("OTGFAIL1 {e:?}\n{input:?}"); }
+    if clamp_round_off(input) && lissom_otg::plan(input, relative).is_ok() {
+        return Ok(());
+    }
+    // A valid problem whose DoFs cannot be synchronized (catching up with a target that moves
+    // at nearly the limit can take one DoF minutes; no such case is known since the boxes keep
+    // the start state inside, tests/otg_failures.txt would record one): plan the DoFs
+    // unsynchronized, each still time-optimal and inside its limits, rather than fail the cycle.
+    if std::env::var("EXP_DUMP").is_ok() { eprintln!("OTGFAIL2 {e:?}\n{input:?}"); }
+    input.synchronization = Synchronization::None;
+    lissom_otg::plan(input, relative).map_err(|_| CartesianError::Plan(e))
+}
+
+/// Move current accelerations that are outside their limits by round-off (at most 1e-9 of the
+/// limit) onto the limit. Whether anything moved.
+fn clamp_round_off(input: &mut Input) -> bool {
+    let mut moved = false;
+    for d in 0..input.dofs.min(lissom_otg::MAX_DOFS) {
+        let hi = input.max_acceleration[d];
+        let lo = input.min_acceleration.map_or(-hi, |m| m[d]);
+        let tol = 1e-9 * hi.abs().max(lo.abs());
+        let a = input.current_acceleration[d];
+        if (a > hi && a <= hi + tol) || (a < lo && a >= lo - tol) {
+            input.current_acceleration[d] = a.clamp(lo, hi);
+            moved = true;
+        }
+    }
+    moved
 }
 
 const TARGET_ROTATION: &str = "target.base_from_tool.rotation";

@@ -5,6 +5,7 @@
 mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use lissom_collision::{
@@ -18,10 +19,22 @@ struct Counting;
 
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    // Only the test's own thread counts: the test harness may allocate on its threads
+    // (output capture, timers) while the test runs on a loaded machine.
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    if COUNTING.with(Cell::get) {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+    }
+}
+
 // SAFETY: forwards to the system allocator unchanged; only counts calls.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
     }
@@ -30,7 +43,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         // SAFETY: same contract as the caller's.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -39,7 +52,6 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-// One test only in this binary, so no other test thread allocates while we count.
 #[test]
 fn queries_do_not_allocate() {
     let arm = common::lwr4_arm();
@@ -53,6 +65,7 @@ fn queries_do_not_allocate() {
     let q = [0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1];
     let path = [q, [0.5, 0.2, 0.1, -0.8, 0.0, 0.4, 0.3]].concat();
     let before = ALLOCATIONS.load(Ordering::SeqCst);
+    COUNTING.with(|c| c.set(true));
     for k in 0..50 {
         // The person moves every cycle: the body is rebuilt in place.
         scene.human = Some(HumanBody::from_joints(&joints, &radii).expect("human"));
@@ -71,6 +84,7 @@ fn queries_do_not_allocate() {
         );
         std::hint::black_box(sweep_arm_path(&arm, &scene, &path, &config).expect("sweep"));
     }
+    COUNTING.with(|c| c.set(false));
     let after = ALLOCATIONS.load(Ordering::SeqCst);
     assert_eq!(after - before, 0, "collision queries allocated {} times", after - before);
 }

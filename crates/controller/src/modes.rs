@@ -133,8 +133,7 @@ impl Controller {
                 }
             }
             Segment::Target { base_from_tool, .. } => {
-                let primitive = self.primitives[index];
-                let Some(target) = self.target_motion(&primitive, t_s + cycle) else {
+                let Some(target) = self.target_motion(index, t_s + cycle) else {
                     // No estimate (the suspend monitor reacts next cycle): hold gently.
                     return self
                         .guard

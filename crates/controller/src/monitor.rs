@@ -60,6 +60,10 @@ pub struct CapsuleClearance {
     /// Index of a body capsule the last link is allowed to approach (the hand that holds the
     /// object the gripper must reach); `None` checks every pair.
     pub ignore_last_link_body: Option<usize>,
+    /// Distances are exact below this; a pair whose bounding spheres are further apart is
+    /// skipped, so a larger clearance is reported as at least this much [m]. The controller
+    /// only acts on clearances below its slow-down distance.
+    pub exact_below_m: Real,
 }
 
 impl CapsuleClearance {
@@ -71,6 +75,7 @@ impl CapsuleClearance {
             n_body: 0,
             link_poses: vec![Pose::identity(); model.dofs() + 1],
             ignore_last_link_body: None,
+            exact_below_m: 1.0,
         }
     }
 }
@@ -97,13 +102,21 @@ impl ClearanceMonitor for CapsuleClearance {
             return 0.0;
         }
         let last = model.links().len().saturating_sub(1);
-        let mut d = Real::INFINITY;
+        let mut d = self.exact_below_m;
         for (i, (link, pose)) in model.links().iter().zip(&self.link_poses).enumerate() {
             for cap in &link.capsules {
                 let a = (pose * cap.a_in_link).coords;
                 let b = (pose * cap.b_in_link).coords;
+                let centre = (a + b) * 0.5;
+                let reach = 0.5 * (b - a).norm() + cap.radius_m;
                 for (k, body) in self.body[..self.n_body].iter().enumerate() {
                     if i == last && self.ignore_last_link_body == Some(k) {
+                        continue;
+                    }
+                    // Bounding spheres first: most pairs are far apart.
+                    let body_centre = (body.a_in_base_m + body.b_in_base_m) * 0.5;
+                    let body_reach = 0.5 * (body.b_in_base_m - body.a_in_base_m).norm() + body.radius_m;
+                    if (centre - body_centre).norm() - reach - body_reach >= d {
                         continue;
                     }
                     let gap = segment_distance(&a, &b, &body.a_in_base_m, &body.b_in_base_m)

@@ -138,7 +138,9 @@ impl Controller {
 
     /// The target of a primitive at `t_s`: its point moved with the object (or fixed in the
     /// robot frame). `None` when the primitive needs the tracker and it has no estimate.
-    pub(crate) fn target_motion(&self, primitive: &ControlPrimitive, t_s: Real) -> Option<TargetMotion> {
+    pub(crate) fn target_motion(&self, index: usize, t_s: Real) -> Option<TargetMotion> {
+        // By reference: a primitive can hold a 16 kB trajectory, too much to copy per cycle.
+        let primitive: &ControlPrimitive = self.primitives.get(index)?;
         let point = match primitive.segment {
             Segment::Target { point_in_frame_m, .. } => point_in_frame_m,
             _ => Vec3::zeros(),
@@ -165,13 +167,13 @@ impl Controller {
             return None;
         }
         let index = self.active_primitive()?;
-        let primitive = self.primitives[index];
-        let probe = if primitive.needs_target() {
+        let (needs_target, cost) = (self.primitives[index].needs_target(), self.primitives[index].cost);
+        let probe = if needs_target {
             let lost = self
                 .tracker
                 .last_accepted_s()
                 .is_none_or(|last| t_s - last > self.config.timeouts.target_lost_s);
-            let target = if lost { None } else { self.target_motion(&primitive, t_s + self.config.cycle_s) };
+            let target = if lost { None } else { self.target_motion(index, t_s + self.config.cycle_s) };
             self.target_in_base_m = target.map(|m| m.position_m);
             let Some(target) = target else {
                 return Some(SuspendCause::TargetLost);
@@ -185,10 +187,10 @@ impl Controller {
         } else {
             tool_in_base
         };
-        if primitive.cost.require_looking && !self.maps.looking_at(&probe) {
+        if cost.require_looking && !self.maps.looking_at(&probe) {
             return Some(SuspendCause::NotLooking);
         }
-        if self.maps.present() && self.maps.at(&probe).get(primitive.cost.kind) > primitive.cost.threshold {
+        if self.maps.present() && self.maps.at(&probe).get(cost.kind) > cost.threshold {
             return Some(SuspendCause::CostOverThreshold);
         }
         None

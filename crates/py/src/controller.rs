@@ -174,7 +174,9 @@ fn read_human(py: Python<'_>, d: &Bound<'_, PyAny>) -> PyResult<Human> {
         d.get_item(key).map_err(|_| invalid(py, "human", format!("human needs the key {key:?}")))
     };
     let mut h = Human::new(
-        get("t_s")?.extract().map_err(|_| invalid(py, "human.t_s", "human['t_s'] must be a number".into()))?,
+        get("t_s")?
+            .extract()
+            .map_err(|_| invalid(py, "human.t_s", "human['t_s'] must be a number".into()))?,
         read_vec3(py, "human.head", &get("head")?)?,
         read_vec3(py, "human.gaze", &get("gaze")?)?,
         read_vec3(py, "human.shoulder", &get("shoulder")?)?,
@@ -254,14 +256,20 @@ impl PyController {
     /// Load one mode-1 primitive: track the object (plus `offset`, base-frame axes) holding
     /// the current tool orientation; with `stop_distance_m` it finishes within that distance.
     #[pyo3(signature = (offset=None, stop_distance_m=None))]
-    fn track(&mut self, py: Python<'_>, offset: Option<&Bound<'_, PyAny>>, stop_distance_m: Option<f64>) -> PyResult<()> {
+    fn track(
+        &mut self,
+        py: Python<'_>,
+        offset: Option<&Bound<'_, PyAny>>,
+        stop_distance_m: Option<f64>,
+    ) -> PyResult<()> {
         let offset = match offset {
             Some(o) => read_vec3(py, "offset", o)?,
             None => Vec3::zeros(),
         };
         let n = self.dofs;
         let q = self.inner.commanded().q;
-        let pose = self.inner.model().base_from_flange(&q[..n]).map_err(|e| invalid(py, "q", e.to_string()))?;
+        let pose =
+            self.inner.model().base_from_flange(&q[..n]).map_err(|e| invalid(py, "q", e.to_string()))?;
         let rotation = lissom_frames::Rotation::from_rotation_matrix(&pose.rotation);
         let stop = match stop_distance_m {
             Some(d) => StopCondition::WithinDistance { distance_m: d, speed_m_s: 0.05 },
@@ -277,7 +285,12 @@ impl PyController {
     /// A rest-to-rest jerk-limited plan through `waypoints` (shape (N, dofs)) at
     /// `speed_fraction` of the joint limits.
     #[pyo3(signature = (waypoints, speed_fraction=0.5))]
-    fn plan_waypoints(&self, py: Python<'_>, waypoints: PyReadonlyArray2<'_, f64>, speed_fraction: f64) -> PyResult<PyJointPlan> {
+    fn plan_waypoints(
+        &self,
+        py: Python<'_>,
+        waypoints: PyReadonlyArray2<'_, f64>,
+        speed_fraction: f64,
+    ) -> PyResult<PyJointPlan> {
         let w = waypoints.as_array();
         if w.ncols() != self.dofs {
             return Err(invalid(py, "waypoints", format!("waypoints must have {} columns", self.dofs)));
@@ -309,8 +322,10 @@ impl PyController {
         let n = self.dofs;
         // Non-finite values pass through on purpose: the controller's fault handling is the
         // documented answer to them (a safe stop with a status code), not a Python exception.
-        let q: Vec<f64> = q.extract().map_err(|_| invalid(py, "q", "q must be a sequence of numbers".into()))?;
-        let qd: Vec<f64> = qd.extract().map_err(|_| invalid(py, "qd", "qd must be a sequence of numbers".into()))?;
+        let q: Vec<f64> =
+            q.extract().map_err(|_| invalid(py, "q", "q must be a sequence of numbers".into()))?;
+        let qd: Vec<f64> =
+            qd.extract().map_err(|_| invalid(py, "qd", "qd must be a sequence of numbers".into()))?;
         let tau: Option<Vec<f64>> = tau_ext.map(|t| t.extract()).transpose()?;
         let mut measurements = Vec::new();
         if let Some(v) = vision {
