@@ -189,7 +189,8 @@ def main() -> None:
         "",
         f"* CPU: {cpu}, {cmd(['nproc'])} cores (shared with other builds; numbers are upper bounds)",
         f"* OS: {platform.platform()}",
-        f"* Python {platform.python_version()}, numpy {np.__version__}, pin {pin.__version__}, lissom {lissom.__version__}",
+        f"* Python {platform.python_version()}, numpy {np.__version__}, pin {pin.__version__}, "
+        f"lissom {lissom.__version__}",
         f"* rustc: {cmd(['rustc', '--version'])}; lissom built with `maturin develop --release`",
         f"* git: {cmd(['git', 'rev-parse', '--short', 'HEAD'])} (+ uncommitted work)",
         "* FK/Jacobian: the same seeded random configurations inside the limits for both libraries;"

@@ -15,8 +15,8 @@ solution raises :class:`PlanningError`.
 """
 
 from lissom import collision, controller, frames, otg, planner, robot, tracking
-from lissom.controller import Controller, ControllerConfig
 from lissom._native import IkError, InvalidInputError, LissomError, PlanningError, __version__
+from lissom.controller import Controller, ControllerConfig
 
 __all__ = [
     "Controller",

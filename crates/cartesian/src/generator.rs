@@ -84,7 +84,7 @@ impl CartesianGenerator {
         }
         // The new chart's axes: the old ones turned by half the rotation from the old anchor
         // to the current orientation (any axes are safe; these keep the state in its boxes).
-        let base_from_chart = if self.planned && std::env::var("EXP_NOTRANSPORT").is_err() {
+        let base_from_chart = if self.planned {
             let old = self.trajectory.base_from_anchor();
             let delta = so3::log(&(current.base_from_tool.rotation * old.inverse()));
             transported_axes(self.trajectory.base_from_chart(), &delta)

@@ -162,7 +162,7 @@ struct AxisLimits {
 fn relative_velocity_limits(vt: Real, at: Real, axis: &AxisLimits, h: Real, online: bool) -> (Real, Real) {
     let ramp = |a: Real| {
         let a = a.max(0.0);
-        if online && std::env::var("EXP_OLDRAMP").is_err() {
+        if online {
             a * (2.0 * axis.acceleration - a) / (2.0 * axis.jerk)
         } else {
             a * a / (2.0 * axis.jerk)
@@ -366,7 +366,6 @@ pub(crate) fn plan_into(
             let mut cube = AxisBoxes::isotropic(v_max, a_max, j_max);
             if o == 3 {
                 let (mu_v, mu_a) = reanchor_margin(v_max, a_max, cube.acceleration[0], cube.jerk[0], h);
-                let (mu_v, mu_a) = if std::env::var("EXP_NOMARGIN").is_ok() { (0.0, 0.0) } else { (mu_v, mu_a) };
                 cube.velocity = cube.velocity.map(|l| l * (1.0 - mu_v));
                 cube.acceleration = cube.acceleration.map(|l| l * (1.0 - mu_a));
             }
@@ -399,7 +398,7 @@ pub(crate) fn plan_into(
             let (lo, hi) = relative_velocity_limits(vt[d], at[d], &axis, h, online);
             if hi < lv[i] - v_in
                 || lo > v_in - lv[i]
-                || (online && std::env::var("EXP_NOFALLBACK").is_err() && !starts_inside(v0[d] - vt[d], a0[d] - at[d], lo, hi, lj[i]))
+                || (online && !starts_inside(v0[d] - vt[d], a0[d] - at[d], lo, hi, lj[i]))
             {
                 // The target's acceleration leaves no room (it would carry the tool's velocity
                 // past the box within the cycle), or the current state could not follow the
@@ -447,7 +446,6 @@ fn plan_relative(input: &mut Input, relative: &mut Trajectory) -> Result<(), Car
     // relative) is neither braked nor planned, and the plan fails. Re-anchoring the rotation
     // chart produces such states (`chart.rs`); moving them onto the limit changes the start by
     // at most 1e-9 of the limit.
-    if std::env::var("EXP_DUMP").is_ok() { eprintln!("OTGFAIL1 {e:?}\n{input:?}"); }
     if clamp_round_off(input) && lissom_otg::plan(input, relative).is_ok() {
         return Ok(());
     }
@@ -455,7 +453,6 @@ fn plan_relative(input: &mut Input, relative: &mut Trajectory) -> Result<(), Car
     // at nearly the limit can take one DoF minutes; no such case is known since the boxes keep
     // the start state inside, tests/otg_failures.txt would record one): plan the DoFs
     // unsynchronized, each still time-optimal and inside its limits, rather than fail the cycle.
-    if std::env::var("EXP_DUMP").is_ok() { eprintln!("OTGFAIL2 {e:?}\n{input:?}"); }
     input.synchronization = Synchronization::None;
     lissom_otg::plan(input, relative).map_err(|_| CartesianError::Plan(e))
 }

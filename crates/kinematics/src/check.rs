@@ -6,17 +6,9 @@ use crate::error::InputError;
 use crate::model::Pose;
 
 /// Checks that `values` has `expected` finite entries.
-pub fn check_vector(
-    argument: &'static str,
-    values: &[Real],
-    expected: usize,
-) -> Result<(), InputError> {
+pub fn check_vector(argument: &'static str, values: &[Real], expected: usize) -> Result<(), InputError> {
     if values.len() != expected {
-        return Err(InputError::WrongLength {
-            argument,
-            expected,
-            actual: values.len(),
-        });
+        return Err(InputError::WrongLength { argument, expected, actual: values.len() });
     }
     check_finite(argument, values)
 }
@@ -24,11 +16,7 @@ pub fn check_vector(
 /// Checks that every entry is finite.
 pub fn check_finite(argument: &'static str, values: &[Real]) -> Result<(), InputError> {
     match values.iter().position(|v| !v.is_finite()) {
-        Some(index) => Err(InputError::NotFinite {
-            argument,
-            index,
-            value: values[index],
-        }),
+        Some(index) => Err(InputError::NotFinite { argument, index, value: values[index] }),
         None => Ok(()),
     }
 }
@@ -38,9 +26,7 @@ pub fn check_pose(argument: &'static str, pose: &Pose) -> Result<(), InputError>
     check_finite(argument, pose.rotation.matrix().as_slice())?;
     check_finite(argument, pose.translation.vector.as_slice())?;
     let r = pose.rotation.matrix();
-    let orthogonality = (r.transpose() * r - nalgebra::Matrix3::identity())
-        .abs()
-        .max();
+    let orthogonality = (r.transpose() * r - nalgebra::Matrix3::identity()).abs().max();
     if orthogonality > 1e-9 {
         return Err(InputError::NotRigid {
             argument,

@@ -29,10 +29,7 @@ pub fn fixed_transform_after(row: &DhRow) -> Pose {
         Translation3::identity(),
         Rotation3::from_axis_angle(&Vector3::z_axis(), row.theta_offset_rad),
     );
-    let tz_tx = Pose::from_parts(
-        Translation3::new(row.a_m, 0.0, row.d_m),
-        Rotation3::identity(),
-    );
+    let tz_tx = Pose::from_parts(Translation3::new(row.a_m, 0.0, row.d_m), Rotation3::identity());
     let rx = Pose::from_parts(
         Translation3::identity(),
         Rotation3::from_axis_angle(&Vector3::x_axis(), row.alpha_rad),

@@ -54,9 +54,7 @@ pub enum ModelError {
     #[error("URDF is not a serial chain: {0}")]
     NotSerial(String),
     /// A joint type this crate does not model (only revolute, continuous and fixed).
-    #[error(
-        "joint `{joint}` has unsupported type `{joint_type}` (only revolute, continuous and fixed)"
-    )]
+    #[error("joint `{joint}` has unsupported type `{joint_type}` (only revolute, continuous and fixed)")]
     UnsupportedJoint {
         /// Joint name.
         joint: String,

@@ -92,10 +92,7 @@ pub struct PositionIk {
 impl PositionIk {
     /// A solver for models of `dofs` joints.
     pub fn new(dofs: usize, config: IkConfig) -> Self {
-        Self {
-            config,
-            jacobian: Jacobian::zeros(dofs),
-        }
+        Self { config, jacobian: Jacobian::zeros(dofs) }
     }
 
     /// Joint positions that put the flange at `base_from_target`, starting from `q_seed`,
@@ -118,12 +115,9 @@ impl PositionIk {
         check_vector("q_seed", q_seed, n)?;
         check_pose("base_from_target", base_from_target)?;
         if q_out.len() != n {
-            return Err(InputError::WrongLength {
-                argument: "q_out",
-                expected: n,
-                actual: q_out.len(),
-            }
-            .into());
+            return Err(
+                InputError::WrongLength { argument: "q_out", expected: n, actual: q_out.len() }.into()
+            );
         }
         if self.jacobian.ncols() != n {
             return Err(InputError::WrongLength {
@@ -135,10 +129,7 @@ impl PositionIk {
         }
         let distance_m = (base_from_target.translation.vector - model.shoulder_in_base()).norm();
         if distance_m > model.reach_m() + self.config.position_tolerance_m {
-            return Err(IkError::Unreachable {
-                distance_m,
-                reach_m: model.reach_m(),
-            });
+            return Err(IkError::Unreachable { distance_m, reach_m: model.reach_m() });
         }
         // Attempt 1 uses the configuration as given. If it fails, the null-space motion is the
         // usual culprit (it pushes a joint that the solution needs near its limit), so attempt 2
@@ -146,17 +137,8 @@ impl PositionIk {
         let base = self.config;
         let variants = [
             base,
-            IkConfig {
-                joint_centering_gain: 0.0,
-                manipulability_gain: 0.0,
-                ..base
-            },
-            IkConfig {
-                joint_centering_gain: 0.0,
-                manipulability_gain: 0.0,
-                max_step_rad: 0.1,
-                ..base
-            },
+            IkConfig { joint_centering_gain: 0.0, manipulability_gain: 0.0, ..base },
+            IkConfig { joint_centering_gain: 0.0, manipulability_gain: 0.0, max_step_rad: 0.1, ..base },
         ];
         let mut iterations = 0;
         let mut first_error = None;
@@ -168,8 +150,9 @@ impl PositionIk {
                 }
                 Err(e) => {
                     iterations += match e {
-                        IkError::Stalled { iterations, .. }
-                        | IkError::IterationLimit { iterations, .. } => iterations,
+                        IkError::Stalled { iterations, .. } | IkError::IterationLimit { iterations, .. } => {
+                            iterations
+                        }
                         _ => 0,
                     };
                     first_error.get_or_insert(e);
@@ -177,24 +160,12 @@ impl PositionIk {
             }
         }
         Err(match first_error {
-            Some(IkError::Stalled {
-                position_error_m,
-                rotation_error_rad,
-                ..
-            }) => IkError::Stalled {
-                iterations,
-                position_error_m,
-                rotation_error_rad,
-            },
-            Some(IkError::IterationLimit {
-                position_error_m,
-                rotation_error_rad,
-                ..
-            }) => IkError::IterationLimit {
-                iterations,
-                position_error_m,
-                rotation_error_rad,
-            },
+            Some(IkError::Stalled { position_error_m, rotation_error_rad, .. }) => {
+                IkError::Stalled { iterations, position_error_m, rotation_error_rad }
+            }
+            Some(IkError::IterationLimit { position_error_m, rotation_error_rad, .. }) => {
+                IkError::IterationLimit { iterations, position_error_m, rotation_error_rad }
+            }
             Some(other) => other,
             None => IkError::IterationLimit {
                 iterations,
@@ -287,23 +258,11 @@ impl PositionIk {
             && check.fixed_rows::<3>(3).norm() <= cfg.rotation_tolerance_rad
             && model.within_position_limits(q_out);
         if within {
-            Ok(IkReport {
-                iterations,
-                position_error_m,
-                rotation_error_rad,
-            })
+            Ok(IkReport { iterations, position_error_m, rotation_error_rad })
         } else if stalled {
-            Err(IkError::Stalled {
-                iterations,
-                position_error_m,
-                rotation_error_rad,
-            })
+            Err(IkError::Stalled { iterations, position_error_m, rotation_error_rad })
         } else {
-            Err(IkError::IterationLimit {
-                iterations,
-                position_error_m,
-                rotation_error_rad,
-            })
+            Err(IkError::IterationLimit { iterations, position_error_m, rotation_error_rad })
         }
     }
 
@@ -342,11 +301,7 @@ impl PositionIk {
                 step[i] = self.jacobian.fixed_view::<6, 1>(0, i).dot(&y) + null_scale * null[i];
                 largest = largest.max(step[i].abs());
             }
-            let scale = if largest > cfg.max_step_rad {
-                cfg.max_step_rad / largest
-            } else {
-                1.0
-            };
+            let scale = if largest > cfg.max_step_rad { cfg.max_step_rad / largest } else { 1.0 };
             let mut newly_fixed = false;
             for i in 0..n {
                 if !free[i] {
@@ -394,11 +349,7 @@ impl PositionIk {
             } else {
                 0.0
             };
-            let manipulability = if has_gradient {
-                gradient[i].clamp(-10.0, 10.0)
-            } else {
-                0.0
-            };
+            let manipulability = if has_gradient { gradient[i].clamp(-10.0, 10.0) } else { 0.0 };
             *z = cfg.joint_centering_gain * centering + cfg.manipulability_gain * manipulability;
         }
         // Project: z - J^T (J J^T)^-1 J z.

@@ -29,11 +29,7 @@ pub struct VelocityIkConfig {
 
 impl Default for VelocityIkConfig {
     fn default() -> Self {
-        Self {
-            singular_value_threshold: 0.05,
-            damping_max: 0.05,
-            joint_centering_gain_per_s: 0.0,
-        }
+        Self { singular_value_threshold: 0.05, damping_max: 0.05, joint_centering_gain_per_s: 0.0 }
     }
 }
 
@@ -59,10 +55,7 @@ pub struct VelocityIk {
 impl VelocityIk {
     /// A solver for models of `dofs` joints.
     pub fn new(dofs: usize, config: VelocityIkConfig) -> Self {
-        Self {
-            config,
-            jacobian: Jacobian::zeros(dofs),
-        }
+        Self { config, jacobian: Jacobian::zeros(dofs) }
     }
 
     /// Joint velocities for the flange twist `twist` (linear velocity of the flange origin,
@@ -120,20 +113,11 @@ impl VelocityIk {
         Ok(crate::manipulability::manipulability(&self.jacobian))
     }
 
-    fn prepare(
-        &mut self,
-        model: &RobotModel,
-        q: &[Real],
-        out_len: usize,
-    ) -> Result<(), InputError> {
+    fn prepare(&mut self, model: &RobotModel, q: &[Real], out_len: usize) -> Result<(), InputError> {
         let n = model.dofs();
         check_vector("q", q, n)?;
         if out_len != n {
-            return Err(InputError::WrongLength {
-                argument: "output",
-                expected: n,
-                actual: out_len,
-            });
+            return Err(InputError::WrongLength { argument: "output", expected: n, actual: out_len });
         }
         if self.jacobian.ncols() != n {
             return Err(InputError::WrongLength {
@@ -152,12 +136,7 @@ impl VelocityIk {
         let eigen = SymmetricEigen::new(a);
         let min_eigenvalue = eigen.eigenvalues.min().max(0.0);
         let min_singular_value = min_eigenvalue.sqrt();
-        let manipulability = eigen
-            .eigenvalues
-            .iter()
-            .map(|&e| e.max(0.0))
-            .product::<Real>()
-            .sqrt();
+        let manipulability = eigen.eigenvalues.iter().map(|&e| e.max(0.0)).product::<Real>().sqrt();
         let eps = self.config.singular_value_threshold;
         let damping_sq = if min_singular_value < eps {
             (1.0 - (min_singular_value / eps).powi(2)) * self.config.damping_max.powi(2)
@@ -176,24 +155,11 @@ impl VelocityIk {
         });
         let v = eigen.eigenvectors;
         let inverse = v * Matrix6::from_diagonal(&inv_diag) * v.transpose();
-        (
-            inverse,
-            VelocityIkReport {
-                manipulability,
-                min_singular_value,
-                damping: damping_sq.sqrt(),
-            },
-        )
+        (inverse, VelocityIkReport { manipulability, min_singular_value, damping: damping_sq.sqrt() })
     }
 
     /// Adds `(I - J^# J) z` with `z_i = k (middle_i - q_i)` to `out`.
-    fn add_centering(
-        &self,
-        model: &RobotModel,
-        q: &[Real],
-        inverse: &Matrix6<Real>,
-        out: &mut [Real],
-    ) {
+    fn add_centering(&self, model: &RobotModel, q: &[Real], inverse: &Matrix6<Real>, out: &mut [Real]) {
         let gain = self.config.joint_centering_gain_per_s;
         let z = |i: usize| -> Real {
             model.joints().get(i).map_or(0.0, |joint| {

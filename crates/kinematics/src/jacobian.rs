@@ -43,9 +43,7 @@ impl RobotModel {
             let base_from_joint = base_from_link * joint.link_from_joint;
             let axis_in_base = base_from_joint.rotation * joint.axis_in_joint.into_inner();
             let mut column = jacobian.fixed_view_mut::<6, 1>(0, i);
-            column
-                .fixed_rows_mut::<3>(0)
-                .copy_from(&base_from_joint.translation.vector);
+            column.fixed_rows_mut::<3>(0).copy_from(&base_from_joint.translation.vector);
             column.fixed_rows_mut::<3>(3).copy_from(&axis_in_base);
             base_from_link = base_from_joint * joint_rotation(joint, qi);
         }
@@ -54,9 +52,7 @@ impl RobotModel {
         for i in 0..self.dofs() {
             let origin: Vector3<Real> = jacobian.fixed_view::<3, 1>(0, i).into_owned();
             let axis: Vector3<Real> = jacobian.fixed_view::<3, 1>(3, i).into_owned();
-            jacobian
-                .fixed_view_mut::<3, 1>(0, i)
-                .copy_from(&axis.cross(&(flange_in_base - origin)));
+            jacobian.fixed_view_mut::<3, 1>(0, i).copy_from(&axis.cross(&(flange_in_base - origin)));
         }
         Ok(base_from_flange)
     }
@@ -94,13 +90,6 @@ impl RobotModel {
         }
         let base_from_flange = base_from_link * self.last_link_from_flange();
         move_point(base_from_flange.translation.vector, &omega, &alpha);
-        Ok(Vector6::new(
-            acceleration.x,
-            acceleration.y,
-            acceleration.z,
-            alpha.x,
-            alpha.y,
-            alpha.z,
-        ))
+        Ok(Vector6::new(acceleration.x, acceleration.y, acceleration.z, alpha.x, alpha.y, alpha.z))
     }
 }

@@ -29,9 +29,7 @@ mod pose_error;
 mod urdf_export;
 mod urdf_import;
 
-pub use builtin::{
-    derived_limits, iiwa7, lwr4, TIME_TO_ACCELERATION_MAX_S, TIME_TO_VELOCITY_MAX_S,
-};
+pub use builtin::{derived_limits, iiwa7, lwr4, TIME_TO_ACCELERATION_MAX_S, TIME_TO_VELOCITY_MAX_S};
 pub use dh::{fixed_transform_after, DhRow};
 pub use error::{IkError, InputError, ModelError};
 pub use ik_position::{IkConfig, IkReport, PositionIk};

@@ -32,11 +32,7 @@ pub fn to_mjcf(model: &RobotModel) -> String {
     let links = model.links();
     let mut indent = String::from("    ");
     if let Some(base) = links.first() {
-        let _ = writeln!(
-            s,
-            "{indent}<body name=\"{}\" pos=\"0 0 0\">",
-            xml_escape(&base.name)
-        );
+        let _ = writeln!(s, "{indent}<body name=\"{}\" pos=\"0 0 0\">", xml_escape(&base.name));
         write_link_contents(&mut s, &indent, base, false);
     }
     for (i, joint) in model.joints().iter().enumerate() {
@@ -94,17 +90,11 @@ pub fn to_mjcf(model: &RobotModel) -> String {
     let _ = writeln!(s, "  <actuator>");
     for joint in model.joints() {
         let l = &joint.limits;
-        let effort = if l.effort_max_n_m.is_finite() && l.effort_max_n_m > 0.0 {
-            l.effort_max_n_m
-        } else {
-            100.0
-        };
+        let effort =
+            if l.effort_max_n_m.is_finite() && l.effort_max_n_m > 0.0 { l.effort_max_n_m } else { 100.0 };
         let kp = effort / SATURATION_ERROR_RAD;
         let ctrl = if l.position_min_rad.is_finite() && l.position_max_rad.is_finite() {
-            format!(
-                " ctrlrange=\"{} {}\"",
-                l.position_min_rad, l.position_max_rad
-            )
+            format!(" ctrlrange=\"{} {}\"", l.position_min_rad, l.position_max_rad)
         } else {
             String::new()
         };
@@ -124,10 +114,7 @@ pub fn to_mjcf(model: &RobotModel) -> String {
 fn pos_quat(pose: &Pose) -> String {
     let t = pose.translation.vector;
     let q = UnitQuaternion::from_rotation_matrix(&pose.rotation);
-    format!(
-        "pos=\"{} {} {}\" quat=\"{} {} {} {}\"",
-        t.x, t.y, t.z, q.w, q.i, q.j, q.k
-    )
+    format!("pos=\"{} {} {}\" quat=\"{} {} {} {}\"", t.x, t.y, t.z, q.w, q.i, q.j, q.k)
 }
 
 fn write_link_contents(s: &mut String, indent: &str, link: &Link, moving: bool) {

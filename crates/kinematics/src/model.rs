@@ -75,11 +75,7 @@ pub struct Inertial {
 impl Inertial {
     /// A massless link (mass 0, inertia 0).
     pub fn zero() -> Self {
-        Self {
-            mass_kg: 0.0,
-            com_in_link: Vector3::zeros(),
-            inertia_at_com_kg_m2: Matrix3::zeros(),
-        }
+        Self { mass_kg: 0.0, com_in_link: Vector3::zeros(), inertia_at_com_kg_m2: Matrix3::zeros() }
     }
 
     /// A solid cylinder of `mass_kg` and `radius_m` around the segment `a`-`b` (capsule caps
@@ -97,11 +93,7 @@ impl Inertial {
             // A degenerate segment is a disc of no length: treat it as a solid sphere.
             None => Matrix3::identity() * (0.4 * mass_kg * radius_m * radius_m),
         };
-        Self {
-            mass_kg,
-            com_in_link: nalgebra::center(&a, &b).coords,
-            inertia_at_com_kg_m2: inertia,
-        }
+        Self { mass_kg, com_in_link: nalgebra::center(&a, &b).coords, inertia_at_com_kg_m2: inertia }
     }
 }
 
@@ -141,10 +133,7 @@ impl RobotModel {
     ) -> Result<Self, ModelError> {
         let dofs = joints.len();
         if dofs == 0 || dofs > MAX_DOFS {
-            return Err(ModelError::DofCount {
-                dofs,
-                max: MAX_DOFS,
-            });
+            return Err(ModelError::DofCount { dofs, max: MAX_DOFS });
         }
         if links.len() != dofs + 1 {
             return Err(ModelError::NotSerial(format!(
@@ -163,13 +152,7 @@ impl RobotModel {
         for joint in joints.iter().skip(1) {
             reach_m += joint.link_from_joint.translation.vector.norm();
         }
-        Ok(Self {
-            name: name.into(),
-            links,
-            joints,
-            last_link_from_flange,
-            reach_m,
-        })
+        Ok(Self { name: name.into(), links, joints, last_link_from_flange, reach_m })
     }
 
     /// Model name.
@@ -199,10 +182,7 @@ impl RobotModel {
 
     /// Position of the first joint origin in the base frame (fixed for every `q`).
     pub fn shoulder_in_base(&self) -> Vector3<Real> {
-        self.joints
-            .first()
-            .map(|j| j.link_from_joint.translation.vector)
-            .unwrap_or_default()
+        self.joints.first().map(|j| j.link_from_joint.translation.vector).unwrap_or_default()
     }
 
     /// Upper bound of the distance from the first joint origin to the flange [m].
@@ -222,35 +202,22 @@ impl RobotModel {
 }
 
 fn check_pose(pose: &Pose, name: &str) -> Result<(), ModelError> {
-    let values = pose
-        .rotation
-        .matrix()
-        .iter()
-        .chain(pose.translation.vector.iter());
+    let values = pose.rotation.matrix().iter().chain(pose.translation.vector.iter());
     for &v in values {
         if !v.is_finite() {
-            return Err(ModelError::InvalidValue {
-                what: format!("{name} transform"),
-                value: v,
-            });
+            return Err(ModelError::InvalidValue { what: format!("{name} transform"), value: v });
         }
     }
     Ok(())
 }
 
 fn check_limits(limits: &JointLimits, name: &str) -> Result<(), ModelError> {
-    let bad = |what: &str, value: Real| ModelError::InvalidValue {
-        what: format!("{name} {what}"),
-        value,
-    };
+    let bad = |what: &str, value: Real| ModelError::InvalidValue { what: format!("{name} {what}"), value };
     if limits.position_min_rad.is_nan() || limits.position_max_rad.is_nan() {
         return Err(bad("position limit", Real::NAN));
     }
     if limits.position_min_rad > limits.position_max_rad {
-        return Err(bad(
-            "position_min_rad > position_max_rad",
-            limits.position_min_rad,
-        ));
+        return Err(bad("position_min_rad > position_max_rad", limits.position_min_rad));
     }
     for (what, v) in [
         ("velocity_max_rad_s", limits.velocity_max_rad_s),

@@ -41,11 +41,7 @@ pub fn to_urdf(model: &RobotModel) -> String {
         let l = &joint.limits;
         let continuous = !l.position_min_rad.is_finite() || !l.position_max_rad.is_finite();
         let kind = if continuous { "continuous" } else { "revolute" };
-        let _ = writeln!(
-            s,
-            "  <joint name=\"{}\" type=\"{kind}\">",
-            xml_escape(&joint.name)
-        );
+        let _ = writeln!(s, "  <joint name=\"{}\" type=\"{kind}\">", xml_escape(&joint.name));
         let _ = writeln!(s, "    <parent link=\"{}\"/>", xml_escape(parent));
         let _ = writeln!(s, "    <child link=\"{}\"/>", xml_escape(child));
         let _ = writeln!(s, "    {}", origin_tag(&joint.link_from_joint));
@@ -53,11 +49,7 @@ pub fn to_urdf(model: &RobotModel) -> String {
         let _ = writeln!(s, "    <axis xyz=\"{} {} {}\"/>", a.x, a.y, a.z);
         let mut limit = String::new();
         if !continuous {
-            let _ = write!(
-                limit,
-                "lower=\"{}\" upper=\"{}\" ",
-                l.position_min_rad, l.position_max_rad
-            );
+            let _ = write!(limit, "lower=\"{}\" upper=\"{}\" ", l.position_min_rad, l.position_max_rad);
         }
         let _ = writeln!(
             s,
@@ -67,19 +59,11 @@ pub fn to_urdf(model: &RobotModel) -> String {
             l.acceleration_max_rad_s2,
             l.jerk_max_rad_s3
         );
-        let _ = writeln!(
-            s,
-            "    <dynamics damping=\"{}\" friction=\"0\"/>",
-            joint.damping_n_m_s_rad
-        );
+        let _ = writeln!(s, "    <dynamics damping=\"{}\" friction=\"0\"/>", joint.damping_n_m_s_rad);
         let _ = writeln!(s, "  </joint>");
     }
     if let Some(last) = links.last() {
-        let _ = writeln!(
-            s,
-            "  <joint name=\"{}_flange_joint\" type=\"fixed\">",
-            xml_escape(model.name())
-        );
+        let _ = writeln!(s, "  <joint name=\"{}_flange_joint\" type=\"fixed\">", xml_escape(model.name()));
         let _ = writeln!(s, "    <parent link=\"{}\"/>", xml_escape(&last.name));
         let _ = writeln!(s, "    <child link=\"{}\"/>", xml_escape(&flange_link));
         let _ = writeln!(s, "    {}", origin_tag(model.last_link_from_flange()));
@@ -101,21 +85,14 @@ fn finite_or_zero(x: Real) -> Real {
 pub(crate) fn origin_tag(pose: &Pose) -> String {
     let t = pose.translation.vector;
     let (roll, pitch, yaw) = pose.rotation.euler_angles();
-    format!(
-        "<origin xyz=\"{} {} {}\" rpy=\"{} {} {}\"/>",
-        t.x, t.y, t.z, roll, pitch, yaw
-    )
+    format!("<origin xyz=\"{} {} {}\" rpy=\"{} {} {}\"/>", t.x, t.y, t.z, roll, pitch, yaw)
 }
 
 fn write_inertial(s: &mut String, inertial: &Inertial) {
     let c = inertial.com_in_link;
     let i: &Matrix3<Real> = &inertial.inertia_at_com_kg_m2;
     let _ = writeln!(s, "    <inertial>");
-    let _ = writeln!(
-        s,
-        "      <origin xyz=\"{} {} {}\" rpy=\"0 0 0\"/>",
-        c.x, c.y, c.z
-    );
+    let _ = writeln!(s, "      <origin xyz=\"{} {} {}\" rpy=\"0 0 0\"/>", c.x, c.y, c.z);
     let _ = writeln!(s, "      <mass value=\"{}\"/>", inertial.mass_kg);
     let _ = writeln!(
         s,
@@ -149,18 +126,15 @@ fn write_capsule(s: &mut String, tag: &str, capsule: &Capsule) {
     if length > 1e-12 {
         let pose = Pose::from_parts(middle.coords.into(), z_to(&along));
         let _ = writeln!(s, "    <{tag}>\n      {}", origin_tag(&pose));
-        let _ = writeln!(s, "      <geometry><cylinder radius=\"{r}\" length=\"{length}\"/></geometry>\n    </{tag}>");
+        let _ = writeln!(
+            s,
+            "      <geometry><cylinder radius=\"{r}\" length=\"{length}\"/></geometry>\n    </{tag}>"
+        );
     }
     for end in [capsule.a_in_link, capsule.b_in_link] {
-        let _ = writeln!(
-            s,
-            "    <{tag}>\n      <origin xyz=\"{} {} {}\" rpy=\"0 0 0\"/>",
-            end.x, end.y, end.z
-        );
-        let _ = writeln!(
-            s,
-            "      <geometry><sphere radius=\"{r}\"/></geometry>\n    </{tag}>"
-        );
+        let _ =
+            writeln!(s, "    <{tag}>\n      <origin xyz=\"{} {} {}\" rpy=\"0 0 0\"/>", end.x, end.y, end.z);
+        let _ = writeln!(s, "      <geometry><sphere radius=\"{r}\"/></geometry>\n    </{tag}>");
     }
 }
 

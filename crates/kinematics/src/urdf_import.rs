@@ -26,32 +26,20 @@ use crate::model::{Capsule, Inertial, Joint, JointLimits, Link, Pose, RobotModel
 /// single root, [`ModelError::UnsupportedJoint`] for prismatic, planar, floating or spherical
 /// joints on the chain, [`ModelError::InvalidValue`] for zero axes or bad limits.
 pub fn from_urdf(text: &str) -> Result<RobotModel, ModelError> {
-    let robot =
-        urdf_rs::read_from_string(text).map_err(|e| ModelError::UrdfParse(e.to_string()))?;
+    let robot = urdf_rs::read_from_string(text).map_err(|e| ModelError::UrdfParse(e.to_string()))?;
     let links_by_name: HashMap<&str, &urdf_rs::Link> =
         robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
     let mut children: HashMap<&str, Vec<&urdf_rs::Joint>> = HashMap::new();
     for joint in &robot.joints {
-        children
-            .entry(joint.parent.link.as_str())
-            .or_default()
-            .push(joint);
+        children.entry(joint.parent.link.as_str()).or_default().push(joint);
     }
     let is_child: std::collections::HashSet<&str> =
         robot.joints.iter().map(|j| j.child.link.as_str()).collect();
-    let roots: Vec<&str> = robot
-        .links
-        .iter()
-        .map(|l| l.name.as_str())
-        .filter(|n| !is_child.contains(n))
-        .collect();
+    let roots: Vec<&str> =
+        robot.links.iter().map(|l| l.name.as_str()).filter(|n| !is_child.contains(n)).collect();
     let root = match roots.as_slice() {
         [root] => *root,
-        _ => {
-            return Err(ModelError::NotSerial(format!(
-                "expected one root link, found {roots:?}"
-            )))
-        }
+        _ => return Err(ModelError::NotSerial(format!("expected one root link, found {roots:?}"))),
     };
     let path = longest_path(root, &children, 0)?.1;
 
@@ -96,9 +84,7 @@ fn longest_path<'a>(
     depth: usize,
 ) -> Result<(usize, Vec<&'a urdf_rs::Joint>), ModelError> {
     if depth > 1000 {
-        return Err(ModelError::NotSerial(
-            "joint tree deeper than 1000 (a cycle?)".into(),
-        ));
+        return Err(ModelError::NotSerial("joint tree deeper than 1000 (a cycle?)".into()));
     }
     let mut best: (usize, Vec<&urdf_rs::Joint>) = (0, Vec::new());
     for &joint in children.get(link).map(Vec::as_slice).unwrap_or(&[]) {
@@ -115,10 +101,7 @@ fn longest_path<'a>(
 fn pose_from_urdf(pose: &urdf_rs::Pose) -> Pose {
     let [x, y, z] = pose.xyz.0;
     let [roll, pitch, yaw] = pose.rpy.0;
-    Pose::from_parts(
-        Translation3::new(x, y, z),
-        Rotation3::from_euler_angles(roll, pitch, yaw),
-    )
+    Pose::from_parts(Translation3::new(x, y, z), Rotation3::from_euler_angles(roll, pitch, yaw))
 }
 
 fn convert_joint(joint: &urdf_rs::Joint, link_from_joint: Pose) -> Result<Joint, ModelError> {
@@ -127,30 +110,18 @@ fn convert_joint(joint: &urdf_rs::Joint, link_from_joint: Pose) -> Result<Joint,
         value,
     };
     let [ax, ay, az] = joint.axis.xyz.0;
-    let axis =
-        Unit::try_new(Vector3::new(ax, ay, az), 1e-12).ok_or_else(|| bad("axis norm", 0.0))?;
+    let axis = Unit::try_new(Vector3::new(ax, ay, az), 1e-12).ok_or_else(|| bad("axis norm", 0.0))?;
     let limit = &joint.limit;
     let continuous = joint.joint_type == urdf_rs::JointType::Continuous;
-    let (lo, hi) = if continuous {
-        (Real::NEG_INFINITY, Real::INFINITY)
-    } else {
-        (limit.lower, limit.upper)
-    };
+    let (lo, hi) = if continuous { (Real::NEG_INFINITY, Real::INFINITY) } else { (limit.lower, limit.upper) };
     let velocity = limit.velocity;
     if !(velocity.is_finite() && velocity > 0.0) {
         return Err(bad("limit velocity (must be > 0)", velocity));
     }
     let (derived_acceleration, _) = crate::builtin::derived_limits(velocity);
-    let acceleration = if limit.acceleration.is_finite() {
-        limit.acceleration
-    } else {
-        derived_acceleration
-    };
-    let jerk = if limit.jerk.is_finite() {
-        limit.jerk
-    } else {
-        acceleration / crate::TIME_TO_ACCELERATION_MAX_S
-    };
+    let acceleration = if limit.acceleration.is_finite() { limit.acceleration } else { derived_acceleration };
+    let jerk =
+        if limit.jerk.is_finite() { limit.jerk } else { acceleration / crate::TIME_TO_ACCELERATION_MAX_S };
     Ok(Joint {
         name: joint.name.clone(),
         link_from_joint,
@@ -194,22 +165,17 @@ impl LinkBuilder {
         let inertial = &link.inertial;
         let m = inertial.mass.value;
         if !(m.is_finite() && m >= 0.0) {
-            return Err(ModelError::InvalidValue {
-                what: format!("link {} mass", link.name),
-                value: m,
-            });
+            return Err(ModelError::InvalidValue { what: format!("link {} mass", link.name), value: m });
         }
         if m > 0.0 {
             let link_from_com = link_from_urdf_link * pose_from_urdf(&inertial.origin);
             let i = &inertial.inertia;
-            let at_com = Matrix3::new(
-                i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
-            );
+            let at_com = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
             let r = link_from_com.rotation.matrix();
             let c = link_from_com.translation.vector;
             // Rotate into the link axes, then shift to the origin (parallel axis theorem).
-            let shifted = r * at_com * r.transpose()
-                + (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * m;
+            let shifted =
+                r * at_com * r.transpose() + (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * m;
             self.mass_kg += m;
             self.first_moment += c * m;
             self.inertia_at_origin += shifted;
@@ -219,11 +185,7 @@ impl LinkBuilder {
             if let Some((half_length, radius_m)) = capsule_of(&collision.geometry) {
                 let a = link_from_shape * Point3::new(0.0, 0.0, -half_length);
                 let b = link_from_shape * Point3::new(0.0, 0.0, half_length);
-                self.capsules.push(Capsule {
-                    a_in_link: a,
-                    b_in_link: b,
-                    radius_m,
-                });
+                self.capsules.push(Capsule { a_in_link: a, b_in_link: b, radius_m });
             } else if let urdf_rs::Geometry::Box { size } = &collision.geometry {
                 self.capsules.push(box_capsule(&link_from_shape, size.0));
             }
@@ -234,8 +196,7 @@ impl LinkBuilder {
     fn finish(self) -> Link {
         let inertial = if self.mass_kg > 0.0 {
             let com = self.first_moment / self.mass_kg;
-            let shift =
-                (Matrix3::identity() * com.norm_squared() - com * com.transpose()) * self.mass_kg;
+            let shift = (Matrix3::identity() * com.norm_squared() - com * com.transpose()) * self.mass_kg;
             Inertial {
                 mass_kg: self.mass_kg,
                 com_in_link: com,
@@ -244,19 +205,16 @@ impl LinkBuilder {
         } else {
             Inertial::zero()
         };
-        Link {
-            name: self.name,
-            inertial,
-            capsules: self.capsules,
-        }
+        Link { name: self.name, inertial, capsules: self.capsules }
     }
 }
 
 /// Half segment length along the shape's `z` and radius, for round shapes.
 fn capsule_of(geometry: &urdf_rs::Geometry) -> Option<(Real, Real)> {
     match *geometry {
-        urdf_rs::Geometry::Cylinder { radius, length }
-        | urdf_rs::Geometry::Capsule { radius, length } => Some((0.5 * length, radius)),
+        urdf_rs::Geometry::Cylinder { radius, length } | urdf_rs::Geometry::Capsule { radius, length } => {
+            Some((0.5 * length, radius))
+        }
         urdf_rs::Geometry::Sphere { radius } => Some((0.0, radius)),
         _ => None,
     }
@@ -273,10 +231,7 @@ fn box_capsule(link_from_shape: &Pose, size: [Real; 3]) -> Capsule {
     };
     let mut half = Vector3::zeros();
     half[longest] = 0.5 * size[longest];
-    let others: Real = (0..3)
-        .filter(|&k| k != longest)
-        .map(|k| (0.5 * size[k]).powi(2))
-        .sum();
+    let others: Real = (0..3).filter(|&k| k != longest).map(|k| (0.5 * size[k]).powi(2)).sum();
     Capsule {
         a_in_link: link_from_shape * Point3::from(-half),
         b_in_link: link_from_shape * Point3::from(half),

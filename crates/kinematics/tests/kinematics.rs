@@ -15,28 +15,13 @@ fn zero_pose_points_straight_up() {
     let arm = lwr4().expect("lwr4");
     let pose = arm.base_from_flange(&[0.0; 7]).expect("fk");
     let height = 0.3105 + 0.40 + 0.39 + 0.078;
-    assert!(
-        (pose.translation.vector - Vector3::new(0.0, 0.0, height)).norm() < 1e-12,
-        "{pose}"
-    );
-    assert!(
-        (pose.rotation.matrix() - nalgebra::Matrix3::identity())
-            .abs()
-            .max()
-            < 1e-12
-    );
+    assert!((pose.translation.vector - Vector3::new(0.0, 0.0, height)).norm() < 1e-12, "{pose}");
+    assert!((pose.rotation.matrix() - nalgebra::Matrix3::identity()).abs().max() < 1e-12);
     // Joint axes at q = 0 (base frame): z, -y, z, y, z, -y, z, joint origins on the z axis.
     let mut jacobian = arm.new_jacobian();
     arm.jacobian(&[0.0; 7], &mut jacobian).expect("jacobian");
-    let expected = [
-        Vector3::z(),
-        -Vector3::y(),
-        Vector3::z(),
-        Vector3::y(),
-        Vector3::z(),
-        -Vector3::y(),
-        Vector3::z(),
-    ];
+    let expected =
+        [Vector3::z(), -Vector3::y(), Vector3::z(), Vector3::y(), Vector3::z(), -Vector3::y(), Vector3::z()];
     for (i, axis) in expected.iter().enumerate() {
         let column: Vector3<f64> = jacobian.fixed_view::<3, 1>(3, i).into_owned();
         assert!((column - axis).norm() < 1e-12, "joint {i} axis {column}");
@@ -62,19 +47,9 @@ fn link_poses_end_at_the_flange() {
         let q = random_q(&arm, &mut rng, 0.0);
         let flange = arm.link_poses(&q, &mut links).expect("fk");
         let direct = arm.base_from_flange(&q).expect("fk");
-        assert!(
-            (flange.to_homogeneous() - direct.to_homogeneous())
-                .abs()
-                .max()
-                < 1e-15
-        );
+        assert!((flange.to_homogeneous() - direct.to_homogeneous()).abs().max() < 1e-15);
         let last = links[7] * arm.last_link_from_flange();
-        assert!(
-            (last.to_homogeneous() - direct.to_homogeneous())
-                .abs()
-                .max()
-                < 1e-15
-        );
+        assert!((last.to_homogeneous() - direct.to_homogeneous()).abs().max() < 1e-15);
     }
 }
 
@@ -147,10 +122,7 @@ fn manipulability_gradient_matches_finite_differences() {
         let q = random_q(&arm, &mut rng, 0.2);
         arm.jacobian(&q, &mut jacobian).expect("jacobian");
         let mut gradient = [0.0; 7];
-        assert!(lissom_kinematics::log_manipulability_gradient(
-            &jacobian,
-            &mut gradient
-        ));
+        assert!(lissom_kinematics::log_manipulability_gradient(&jacobian, &mut gradient));
         for i in 0..7 {
             let (mut qp, mut qm) = (q.clone(), q.clone());
             qp[i] += h;
@@ -171,8 +143,7 @@ fn stretched_arm_is_singular() {
     let mut jacobian = arm.new_jacobian();
     arm.jacobian(&[0.0; 7], &mut jacobian).expect("jacobian");
     assert!(manipulability(&jacobian) < 1e-12);
-    arm.jacobian(&[0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1], &mut jacobian)
-        .expect("jacobian");
+    arm.jacobian(&[0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1], &mut jacobian).expect("jacobian");
     assert!(manipulability(&jacobian) > 1e-3);
 }
 
@@ -180,9 +151,7 @@ fn stretched_arm_is_singular() {
 fn bad_inputs_are_errors_not_panics() {
     let arm = lwr4().expect("lwr4");
     assert!(arm.base_from_flange(&[0.0; 6]).is_err());
-    assert!(arm
-        .base_from_flange(&[0.0, 0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0])
-        .is_err());
+    assert!(arm.base_from_flange(&[0.0, 0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0]).is_err());
     let mut small = lissom_kinematics::Jacobian::zeros(3);
     assert!(arm.jacobian(&[0.0; 7], &mut small).is_err());
     assert!(arm.jdot_qdot(&[0.0; 7], &[0.0; 8]).is_err());
@@ -201,8 +170,7 @@ fn limits_are_the_datasheet_values() {
         assert!((l.position_min_rad + f64::to_radians(degrees[i])).abs() < 1e-15);
         assert!((l.velocity_max_rad_s - f64::to_radians(speeds[i])).abs() < 1e-15);
         assert!(
-            l.acceleration_max_rad_s2 > l.velocity_max_rad_s
-                && l.jerk_max_rad_s3 > l.acceleration_max_rad_s2
+            l.acceleration_max_rad_s2 > l.velocity_max_rad_s && l.jerk_max_rad_s3 > l.acceleration_max_rad_s2
         );
     }
     let total_mass: f64 = arm.links().iter().map(|l| l.inertial.mass_kg).sum();
@@ -240,13 +208,7 @@ fn capsules_of_links_two_apart_or_more_do_not_touch_at_home_pose() {
             .map(|(link, pose)| {
                 link.capsules
                     .iter()
-                    .map(|c| {
-                        (
-                            (pose * c.a_in_link).coords,
-                            (pose * c.b_in_link).coords,
-                            c.radius_m,
-                        )
-                    })
+                    .map(|c| ((pose * c.a_in_link).coords, (pose * c.b_in_link).coords, c.radius_m))
                     .collect()
             })
             .collect();
@@ -255,12 +217,7 @@ fn capsules_of_links_two_apart_or_more_do_not_touch_at_home_pose() {
                 for a in &world[i] {
                     for b in &world[j] {
                         let d = segment_distance(a.0, a.1, b.0, b.1) - a.2 - b.2;
-                        assert!(
-                            d > 0.0,
-                            "{}: links {i} and {j} overlap by {}",
-                            arm.name(),
-                            -d
-                        );
+                        assert!(d > 0.0, "{}: links {i} and {j} overlap by {}", arm.name(), -d);
                     }
                 }
             }

@@ -22,9 +22,8 @@ fn urdf_round_trip_keeps_kinematics_and_limits() {
             assert_eq!(a.limits, b.limits);
             assert_eq!(a.damping_n_m_s_rad, b.damping_n_m_s_rad);
         }
-        let mass = |m: &lissom_kinematics::RobotModel| {
-            m.links().iter().map(|l| l.inertial.mass_kg).sum::<f64>()
-        };
+        let mass =
+            |m: &lissom_kinematics::RobotModel| m.links().iter().map(|l| l.inertial.mass_kg).sum::<f64>();
         assert!((mass(&arm) - mass(&loaded)).abs() < 1e-12);
         // Each capsule comes back as cylinder + two spheres.
         assert_eq!(loaded.links()[3].capsules.len(), 3);
@@ -60,9 +59,7 @@ fn hand_written_urdf_loads_as_a_chain() {
     let pose = model.base_from_flange(&[0.0, 0.0]).expect("fk");
     assert!((pose.translation.vector - nalgebra::Vector3::new(0.0, 0.0, 1.1)).norm() < 1e-15);
     // Shoulder +90 deg about +y swings the arm to +x.
-    let pose = model
-        .base_from_flange(&[std::f64::consts::FRAC_PI_2, 0.0])
-        .expect("fk");
+    let pose = model.base_from_flange(&[std::f64::consts::FRAC_PI_2, 0.0]).expect("fk");
     assert!((pose.translation.vector - nalgebra::Vector3::new(0.9, 0.0, 0.2)).norm() < 1e-12);
     let elbow = &model.joints()[1];
     assert!(elbow.limits.position_max_rad.is_infinite());
@@ -75,16 +72,10 @@ fn hand_written_urdf_loads_as_a_chain() {
 fn bad_urdf_is_an_error() {
     assert!(matches!(from_urdf("<robot"), Err(ModelError::UrdfParse(_))));
     let prismatic = TWO_LINK.replace("type=\"continuous\"", "type=\"prismatic\"");
-    assert!(matches!(
-        from_urdf(&prismatic),
-        Err(ModelError::UnsupportedJoint { .. })
-    ));
+    assert!(matches!(from_urdf(&prismatic), Err(ModelError::UnsupportedJoint { .. })));
     let only_fixed = r#"<robot name="r"><link name="a"/><link name="b"/>
       <joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint></robot>"#;
-    assert!(matches!(
-        from_urdf(only_fixed),
-        Err(ModelError::DofCount { .. })
-    ));
+    assert!(matches!(from_urdf(only_fixed), Err(ModelError::DofCount { .. })));
 }
 
 #[test]

@@ -2,6 +2,8 @@
 //!
 //! Each submodule file registers its own classes and functions; `errors.rs` maps every Rust
 //! error to a named Python exception (all subclass `ValueError` where the input is at fault).
+// Bindings return tuples of numpy arrays; spelling them as aliases would only hide the shapes.
+#![allow(clippy::type_complexity)]
 use pyo3::prelude::*;
 
 mod collision;

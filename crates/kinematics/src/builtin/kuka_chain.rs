@@ -68,12 +68,8 @@ pub fn derived_limits(velocity_max_rad_s: Real) -> (Real, Real) {
 pub fn build(data: &KukaArmData) -> Result<RobotModel, ModelError> {
     let d = [data.d1_m, 0.0, data.d3_m, 0.0, data.d5_m, 0.0, data.d7_m];
     let alpha = [1.0, -1.0, -1.0, 1.0, 1.0, -1.0, 0.0].map(|s: Real| s * FRAC_PI_2);
-    let rows: [DhRow; 7] = std::array::from_fn(|i| DhRow {
-        d_m: d[i],
-        a_m: 0.0,
-        alpha_rad: alpha[i],
-        theta_offset_rad: 0.0,
-    });
+    let rows: [DhRow; 7] =
+        std::array::from_fn(|i| DhRow { d_m: d[i], a_m: 0.0, alpha_rad: alpha[i], theta_offset_rad: 0.0 });
     let r = data.link_radius_m;
     let z = |a: Real, b: Real| (Point3::new(0.0, 0.0, a), Point3::new(0.0, 0.0, b));
     // Link i's frame has its origin on joint i's axis; the arm continues along z (links 1, 3,
@@ -91,20 +87,14 @@ pub fn build(data: &KukaArmData) -> Result<RobotModel, ModelError> {
         y(0.5 * data.d7_m),
         z(0.5 * data.d7_m, (data.d7_m - r[7]).max(0.5 * data.d7_m)),
     ];
-    let names = [
-        "base", "link_1", "link_2", "link_3", "link_4", "link_5", "link_6", "link_7",
-    ];
+    let names = ["base", "link_1", "link_2", "link_3", "link_4", "link_5", "link_6", "link_7"];
     let links = (0..8)
         .map(|i| {
             let (a, b) = segments[i];
             Link {
                 name: format!("{}_{}", data.name, names[i]),
                 inertial: Inertial::solid_cylinder(data.link_mass_kg[i], a, b, r[i]),
-                capsules: vec![Capsule {
-                    a_in_link: a,
-                    b_in_link: b,
-                    radius_m: r[i],
-                }],
+                capsules: vec![Capsule { a_in_link: a, b_in_link: b, radius_m: r[i] }],
             }
         })
         .collect();

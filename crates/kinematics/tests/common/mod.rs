@@ -45,8 +45,5 @@ pub fn random_q(model: &RobotModel, rng: &mut Rng, margin: f64) -> Vec<f64> {
 
 /// Trials from `LISSOM_KIN_TRIALS` (default `default`).
 pub fn trials(default: usize) -> usize {
-    std::env::var("LISSOM_KIN_TRIALS")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(default)
+    std::env::var("LISSOM_KIN_TRIALS").ok().and_then(|s| s.parse().ok()).unwrap_or(default)
 }
