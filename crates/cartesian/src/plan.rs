@@ -496,3 +496,111 @@ pub fn plan(
     plan_into(current, target, limits, &options, None, &mut out)?;
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Pose;
+    use lissom_otg::MAX_DOFS;
+
+    /// The cases of `tests/otg_failures.txt` as inputs.
+    fn saved_failures() -> Vec<Input> {
+        let text = include_str!("../tests/otg_failures.txt");
+        let mut cases = Vec::new();
+        let mut input = Input::new(6);
+        for line in text.lines().filter(|l| !l.starts_with('#')) {
+            let Some((key, rest)) = line.split_once(": ") else { continue };
+            let values: Vec<Real> = rest.split_whitespace().filter_map(|v| v.parse().ok()).collect();
+            let mut array = [0.0; MAX_DOFS];
+            array[..values.len().min(MAX_DOFS)].copy_from_slice(&values[..values.len().min(MAX_DOFS)]);
+            match key {
+                "case" => input = Input::new(6),
+                "dofs" => input = Input::new(values.first().map_or(6, |&d| d as usize)),
+                "synchronization" => {
+                    input.synchronization =
+                        if rest == "Phase" { Synchronization::Phase } else { Synchronization::None }
+                }
+                "cycle_s" => input.cycle_s = values[0],
+                "current_position" => input.current_position = array,
+                "current_velocity" => input.current_velocity = array,
+                "current_acceleration" => input.current_acceleration = array,
+                "target_position" => input.target_position = array,
+                "target_velocity" => input.target_velocity = array,
+                "target_acceleration" => input.target_acceleration = array,
+                "max_velocity" => input.max_velocity = array,
+                "min_velocity" => input.min_velocity = Some(array),
+                "max_acceleration" => input.max_acceleration = array,
+                "min_acceleration" => input.min_acceleration = Some(array),
+                "max_jerk" => input.max_jerk = array,
+                "debug" => cases.push(input),
+                _ => {}
+            }
+        }
+        cases
+    }
+
+    #[test]
+    fn saved_otg_failures_are_planned() {
+        let cases = saved_failures();
+        assert!(!cases.is_empty());
+        for (k, input) in cases.iter().enumerate() {
+            let mut trajectory = Trajectory::new();
+            // FIXME(lissom-otg): these fail today. When lissom-otg plans them, this assertion
+            // fails: flip it, and remove the round-off clamp of `plan_relative`.
+            assert!(lissom_otg::plan(input, &mut trajectory).is_err(), "case {k} plans now: see FIXME");
+            let mut input = *input;
+            plan_relative(&mut input, &mut trajectory).expect("planned with the workaround");
+            let (mut p, mut v, mut a, mut j) = ([0.0; MAX_DOFS], [0.0; MAX_DOFS], [0.0; MAX_DOFS], [0.0; MAX_DOFS]);
+            trajectory.at(0.0, &mut p, &mut v, &mut a, &mut j);
+            for d in 0..input.dofs {
+                assert!((a[d] - input.current_acceleration[d]).abs() <= 1e-9 * input.max_acceleration[d]);
+                assert!((v[d] - input.current_velocity[d]).abs() < 1e-12);
+            }
+            trajectory.at(trajectory.duration_s(), &mut p, &mut v, &mut a, &mut j);
+            assert!(p[..input.dofs].iter().all(|x| x.abs() < 1e-9), "case {k} ends at {p:?}");
+        }
+    }
+
+    fn limits() -> CartesianLimits {
+        CartesianLimits {
+            max_linear_velocity_m_s: 0.5,
+            max_linear_acceleration_m_s2: 2.0,
+            max_linear_jerk_m_s3: 20.0,
+            max_angular_velocity_rad_s: 1.5,
+            max_angular_acceleration_rad_s2: 4.0,
+            max_angular_jerk_rad_s3: 40.0,
+        }
+    }
+
+    /// One online plan along x: tool at speed `v0`, target at speed 0.2 m/s accelerating at
+    /// 0.5 m/s^2 along x, 0.3 m ahead.
+    fn plan_along_x(v0: Real) -> CartesianTrajectory {
+        let mut current = CartesianState::at_rest(Pose::identity());
+        current.twist_in_base[0] = v0;
+        let mut target = CartesianState::at_rest(Pose::translation(0.3, 0.0, 0.0));
+        target.twist_in_base[0] = 0.2;
+        target.acceleration_in_base[0] = 0.5;
+        let options = Options { horizon_s: 0.01, prefer_current: true, base_from_chart: Rotation::identity() };
+        let mut out = CartesianTrajectory::default();
+        plan_into(&current, &target, &limits(), &options, None, &mut out).expect("plan");
+        out
+    }
+
+    #[test]
+    fn accelerating_target_next_to_the_velocity_edge_is_predicted_at_constant_velocity() {
+        // Following the accelerating prediction from 0.2 m/s is inside the cube (0.2887 m/s per
+        // axis), and it is kept.
+        let easy = plan_along_x(0.2);
+        assert!(!easy.target_limited() && easy.target_acceleration[0] == 0.5);
+        // At 0.99 of the cube's edge the relative start would be outside the box the
+        // accelerating prediction leaves (it must keep 0.044 m/s for the target's acceleration):
+        // this axis is predicted at constant velocity, whose box holds the start.
+        let edge = 0.99 * 0.5 / (3.0 as Real).sqrt();
+        let trajectory = plan_along_x(edge);
+        assert!(trajectory.target_limited() && trajectory.target_acceleration[0] == 0.0);
+        for k in 0..=100 {
+            let s = trajectory.at(0.01 * k as Real / 100.0);
+            assert!(s.twist_in_base[0] <= 0.5 / (3.0 as Real).sqrt() * (1.0 + 1e-12), "{k}: {s:?}");
+        }
+    }
+}
