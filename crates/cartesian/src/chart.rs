@@ -98,7 +98,8 @@ mod tests {
         let mut rng = Rng(21);
         for _ in 0..200 {
             let delta = rng.vec3() * 0.3;
-            let s: Mat3 = so3::exp(&(delta * -0.5)).to_rotation_matrix().into_inner() * so3::left_jacobian(&delta);
+            let s: Mat3 =
+                so3::exp(&(delta * -0.5)).to_rotation_matrix().into_inner() * so3::left_jacobian(&delta);
             assert!((s - s.transpose()).norm() < 1e-14, "{s}");
             assert!((s * delta - delta).norm() < 1e-14);
             let theta = delta.norm();

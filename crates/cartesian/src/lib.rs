@@ -45,11 +45,10 @@ pub use plan::{plan, CartesianTrajectory};
 /// Offline plans use per-axis boxes shaped by the motion (`allocation.rs`) with `sum l_i^2 =
 /// limit^2`, so the linear limits and `|w|` hold exactly and straight-line moves run at the full
 /// norm limit. The online generator uses the cube `limit / sqrt(3)` per axis every cycle (a box
-/// reshaped each cycle could leave the current state outside it). Known gaps (tests
-/// `online_output_holds_every_limit...` and `reaches_a_static_target...` measure them): with
-/// accelerating, jumping targets the online `|v|` peaked at about 1.02 x the limit and `|w|` at
-/// about 1.004 x (re-anchoring rotates the angular velocity's components by up to `|w| cycle / 2`, so
-/// a component at the cube's edge can land just outside it).
+/// reshaped each cycle could leave the current state outside it), the angular one drawn in axes
+/// carried along with the re-anchoring and shrunk by a small margin (`chart.rs`, about 0.2 % at
+/// a 10 ms cycle), and it narrows the velocity box for a target's acceleration so that the state
+/// it leaves is inside the next cycle's box whatever target that cycle brings (`plan.rs`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CartesianLimits {
     /// Largest linear speed [m/s].

@@ -16,7 +16,10 @@
 //!   constant so the acceleration box shift is exact; its velocity changes by `a_t t`, so the
 //!   velocity box is shifted by the extreme of `v_t(t)` over the horizon the plan is used for
 //!   (one cycle online: exact there; zero offline: the bound on `|v|` can then be exceeded by
-//!   `|a_t| t`, as the target itself does).
+//!   `|a_t| t`, as the target itself does), and online narrowed further so that the state left
+//!   at the end of the cycle fits the next cycle's box (`relative_velocity_limits`). An axis
+//!   whose current state does not fit next to the accelerating prediction is predicted at
+//!   constant velocity for that cycle.
 //!
 //! The per-axis boxes come from the norm limits by `allocation.rs`; the angular acceleration and
 //! jerk budgets leave room for the excess terms of `rotation_rates.rs`.
@@ -111,8 +114,11 @@ impl CartesianTrajectory {
         }
         let u = &self.base_from_chart;
         let phi = u * Vec3::new(x[3], x[4], x[5]);
-        let (w, alpha) =
-            angular_from_rates(&phi, &(u * Vec3::new(xd[3], xd[4], xd[5])), &(u * Vec3::new(xdd[3], xdd[4], xdd[5])));
+        let (w, alpha) = angular_from_rates(
+            &phi,
+            &(u * Vec3::new(xd[3], xd[4], xd[5])),
+            &(u * Vec3::new(xdd[3], xdd[4], xdd[5])),
+        );
         let rotation = so3::exp(&phi) * self.base_from_anchor;
         CartesianState {
             base_from_tool: crate::Pose::from_parts(Translation3::new(x[0], x[1], x[2]), rotation),
@@ -313,7 +319,8 @@ pub(crate) fn plan_into(
     let (phid_t, phidd_t) =
         rates_from_angular(&phi_t, &Vec3::new(gw[3], gw[4], gw[5]), &Vec3::new(ga[3], ga[4], ga[5]))
             .ok_or(CartesianError::NotFinite { field: TARGET_ROTATION, index: 0, value: phi_t.norm() })?;
-    let (psi_t, psid_t, psidd_t) = (chart_from_base * phi_t, chart_from_base * phid_t, chart_from_base * phidd_t);
+    let (psi_t, psid_t, psidd_t) =
+        (chart_from_base * phi_t, chart_from_base * phid_t, chart_from_base * phidd_t);
     let pt = target.base_from_tool.translation.vector;
     let xt = [pt.x, pt.y, pt.z, psi_t.x, psi_t.y, psi_t.z];
     let mut vt = [gw[0], gw[1], gw[2], psid_t.x, psid_t.y, psid_t.z];
@@ -550,7 +557,8 @@ mod tests {
             assert!(lissom_otg::plan(input, &mut trajectory).is_err(), "case {k} plans now: see FIXME");
             let mut input = *input;
             plan_relative(&mut input, &mut trajectory).expect("planned with the workaround");
-            let (mut p, mut v, mut a, mut j) = ([0.0; MAX_DOFS], [0.0; MAX_DOFS], [0.0; MAX_DOFS], [0.0; MAX_DOFS]);
+            let (mut p, mut v, mut a, mut j) =
+                ([0.0; MAX_DOFS], [0.0; MAX_DOFS], [0.0; MAX_DOFS], [0.0; MAX_DOFS]);
             trajectory.at(0.0, &mut p, &mut v, &mut a, &mut j);
             for d in 0..input.dofs {
                 assert!((a[d] - input.current_acceleration[d]).abs() <= 1e-9 * input.max_acceleration[d]);
@@ -580,7 +588,8 @@ mod tests {
         let mut target = CartesianState::at_rest(Pose::translation(0.3, 0.0, 0.0));
         target.twist_in_base[0] = 0.2;
         target.acceleration_in_base[0] = 0.5;
-        let options = Options { horizon_s: 0.01, prefer_current: true, base_from_chart: Rotation::identity() };
+        let options =
+            Options { horizon_s: 0.01, prefer_current: true, base_from_chart: Rotation::identity() };
         let mut out = CartesianTrajectory::default();
         plan_into(&current, &target, &limits(), &options, None, &mut out).expect("plan");
         out
