@@ -22,6 +22,23 @@ fn overshoots_up(v: Real, a: Real, lim: &Limits) -> bool {
 
 /// Brake pieces for the position interface (velocity and acceleration limits).
 pub fn position_brake(v0: Real, a0: Real, lim: &Limits) -> Shape {
+    position_brake_with(v0, a0, lim, Strategy::Hold)
+}
+
+/// How the velocity part of a brake gets back to the limit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Strategy {
+    /// Hold the strongest deceleration that is safe on arrival (ramp to it, hold).
+    Hold,
+    /// Decelerate as hard as the acceleration limit allows and ease off just in time to
+    /// arrive at that same safe deceleration: the fastest way back.
+    Fastest,
+}
+
+/// [`position_brake`] with a chosen [`Strategy`]. Both end in the same kind of safe state;
+/// the planner tries both and keeps the shorter trajectory, since which one is shorter
+/// depends on where the target is.
+pub fn position_brake_with(v0: Real, a0: Real, lim: &Limits, strategy: Strategy) -> Shape {
     // First the acceleration back inside its limits, then the velocity. A velocity brake can
     // end in a state that must overshoot the opposite limit (the deceleration was already too
     // strong); then that overshoot is braked in turn.
@@ -31,9 +48,9 @@ pub fn position_brake(v0: Real, a0: Real, lim: &Limits) -> Shape {
         let r = s.run(v0, a0);
         let (v, a) = (r.v, r.a);
         let phase = if overshoots_up(v, a, lim) {
-            brake_down(v, a, lim)
+            brake_down(v, a, lim, strategy)
         } else if overshoots_up(-v, -a, &mirror) {
-            brake_down(-v, -a, &mirror).scaled(-1.0)
+            brake_down(-v, -a, &mirror, strategy).scaled(-1.0)
         } else {
             break;
         };
@@ -47,12 +64,18 @@ pub fn position_brake(v0: Real, a0: Real, lim: &Limits) -> Shape {
 /// Brake for an upward violation (acceleration already within limits): jerk `-j` until the
 /// velocity is back at `vmax`, holding the strongest deceleration that does not carry the
 /// velocity past `vmin` afterwards.
-fn brake_down(v0: Real, a0: Real, lim: &Limits) -> Shape {
+fn brake_down(v0: Real, a0: Real, lim: &Limits, strategy: Strategy) -> Shape {
     let j = lim.jerk;
     let mut s = Shape::new();
     // |a| <= sqrt(2 j (vmax - vmin)) at the moment v is back at vmax, so that ramping the
     // acceleration to zero afterwards does not carry the velocity below vmin.
     let floor = lim.amin.max(-(2.0 * j * (lim.vmax - lim.vmin)).max(0.0).sqrt());
+    if strategy == Strategy::Fastest && a0 >= floor {
+        let mut fast = Shape::new();
+        if crate::velocity::append_velocity_change(&mut fast, v0, a0, lim.vmax, floor, lim) {
+            return fast;
+        }
+    }
     let (mut v, mut a) = (v0, a0);
     if a < floor {
         // Decelerating harder than the floor: ease off while the velocity falls to vmax.

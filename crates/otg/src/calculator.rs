@@ -12,7 +12,7 @@
 //!    synchronization, collinear problems instead scale the limiting DoF's profile.
 
 use crate::block::{analyze, analyze_until, Feasible};
-use crate::brake::{position_brake, velocity_brake};
+use crate::brake::{position_brake, position_brake_with, velocity_brake, Strategy};
 use crate::dof::DofProblem;
 use crate::input::{ControlInterface, DurationDiscretization, Input, Synchronization, MAX_DOFS};
 use crate::profile::Profile;
@@ -79,14 +79,41 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
                 found
             }
             None => {
-                let after = brake.run(v0, a0);
-                let p =
-                    DofProblem::new(after.v, after.a, vf, af, pf - (p0 + after.p), lim, velocity_interface)
-                        .with_goal_scale(if velocity_interface { v0.abs() } else { p0.abs() + pf.abs() });
-                // Only the minimum is needed up front; gaps above it are looked up when a
-                // candidate duration lands beyond what this scan classified.
-                let f = analyze_until(&p, true).ok_or(PlanError::ExtremalProfile { dof: i })?;
-                (p, f)
+                let plan_after = |brake: &Shape| {
+                    let after = brake.run(v0, a0);
+                    let p = DofProblem::new(
+                        after.v,
+                        after.a,
+                        vf,
+                        af,
+                        pf - (p0 + after.p),
+                        lim,
+                        velocity_interface,
+                    )
+                    .with_goal_scale(if velocity_interface {
+                        v0.abs()
+                    } else {
+                        p0.abs() + pf.abs()
+                    });
+                    // Only the minimum is needed up front; gaps above it are looked up when a
+                    // candidate duration lands beyond what this scan classified.
+                    analyze_until(&p, true).map(|f| (p, f))
+                };
+                let mut best = plan_after(&brake);
+                if !brake.is_empty() && !velocity_interface {
+                    // The other way back inside the limits; keep whichever arrives first.
+                    let fast = position_brake_with(v0, a0, &lim, Strategy::Fastest);
+                    if fast != brake {
+                        if let Some((p, f)) = plan_after(&fast) {
+                            let total = |b: &Shape, f: &Feasible| b.duration() + f.t_min;
+                            if best.as_ref().is_none_or(|(_, bf)| total(&fast, &f) < total(&brake, bf)) {
+                                best = Some((p, f));
+                                brake = fast;
+                            }
+                        }
+                    }
+                }
+                best.ok_or(PlanError::ExtremalProfile { dof: i })?
             }
         };
         let brake_s = brake.duration();
