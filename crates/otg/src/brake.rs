@@ -70,9 +70,16 @@ fn brake_down(v0: Real, a0: Real, lim: &Limits, strategy: Strategy) -> Shape {
     // |a| <= sqrt(2 j (vmax - vmin)) at the moment v is back at vmax, so that ramping the
     // acceleration to zero afterwards does not carry the velocity below vmin.
     let floor = lim.amin.max(-(2.0 * j * (lim.vmax - lim.vmin)).max(0.0).sqrt());
-    if strategy == Strategy::Fastest && a0 >= floor {
+    // Only from above the limit: from inside it (an overshoot still to come) the fast way
+    // back is no faster and can leave the safe set on the way.
+    if strategy == Strategy::Fastest && a0 >= floor && v0 > lim.vmax {
         let mut fast = Shape::new();
-        if crate::velocity::append_velocity_change(&mut fast, v0, a0, lim.vmax, floor, lim) {
+        // Valid only if the velocity stays above vmax until the end: a brake that dips inside
+        // the limits and comes back out would leave the safe set it had entered.
+        let eps = 1e-12 * (1.0 + lim.vmax.abs());
+        if crate::velocity::append_velocity_change(&mut fast, v0, a0, lim.vmax, floor, lim)
+            && fast.run(v0, a0).v_lo >= lim.vmax - eps
+        {
             return fast;
         }
     }
