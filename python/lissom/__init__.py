@@ -3,6 +3,7 @@
 Subpackages:
 
 * :mod:`lissom.otg` -- time-optimal, jerk-limited online trajectory generation.
+* :mod:`lissom.cartesian` -- jerk-limited trajectories on a tool pose toward a moving target pose.
 * :mod:`lissom.robot` -- robot models (KUKA LWR-IV, iiwa 7, URDF), FK, Jacobian and IK.
 * :mod:`lissom.frames` -- named transforms, SO(3)/SE(3), frame graph, motion in moving frames.
 * :mod:`lissom.tracking` -- Kalman filters for a target's position and pose.
@@ -14,7 +15,7 @@ Errors: every lissom error is a :class:`LissomError`. Bad input raises
 solution raises :class:`PlanningError`.
 """
 
-from lissom import collision, controller, frames, otg, planner, robot, tracking
+from lissom import cartesian, collision, controller, frames, otg, planner, robot, tracking
 from lissom._native import IkError, InvalidInputError, LissomError, PlanningError, __version__
 from lissom.controller import Controller, ControllerConfig
 
@@ -26,6 +27,7 @@ __all__ = [
     "LissomError",
     "PlanningError",
     "__version__",
+    "cartesian",
     "collision",
     "controller",
     "frames",

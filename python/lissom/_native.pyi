@@ -600,3 +600,57 @@ class RobotModel:
 def lwr4() -> RobotModel: ...
 def iiwa7() -> RobotModel: ...
 def robot_from_urdf(text: str) -> RobotModel: ...
+
+# --- Cartesian OTG (crates/py/src/cartesian.rs) ---
+
+class CartesianTrajectory:
+    """An offline Cartesian trajectory; `at` returns (base_from_tool, twist, acceleration)."""
+
+    @property
+    def duration_s(self) -> float: ...
+    def at(self, t_s: float) -> tuple[_F64, _F64, _F64]: ...
+
+class CartesianGenerator:
+    """Online Cartesian OTG toward a (moving) target pose."""
+
+    def __init__(
+        self,
+        *,
+        max_linear_velocity_m_s: float,
+        max_linear_acceleration_m_s2: float,
+        max_linear_jerk_m_s3: float,
+        max_angular_velocity_rad_s: float,
+        max_angular_acceleration_rad_s2: float,
+        max_angular_jerk_rad_s3: float,
+    ) -> None: ...
+    def update(
+        self,
+        *,
+        current_base_from_tool: npt.ArrayLike,
+        current_twist_in_base: npt.ArrayLike,
+        current_acceleration_in_base: npt.ArrayLike,
+        target_base_from_tool: npt.ArrayLike,
+        target_twist_in_base: npt.ArrayLike,
+        target_acceleration_in_base: npt.ArrayLike,
+        cycle_s: float,
+    ) -> tuple[_F64, _F64, _F64, float, bool, bool]: ...
+    def sample(self, t_s: float) -> tuple[_F64, _F64, _F64]: ...
+    def reset(self) -> None: ...
+    @property
+    def limits(self) -> dict[str, float]: ...
+
+def cartesian_plan(
+    *,
+    current_base_from_tool: npt.ArrayLike,
+    current_twist_in_base: npt.ArrayLike,
+    current_acceleration_in_base: npt.ArrayLike,
+    target_base_from_tool: npt.ArrayLike,
+    target_twist_in_base: npt.ArrayLike,
+    target_acceleration_in_base: npt.ArrayLike,
+    max_linear_velocity_m_s: float,
+    max_linear_acceleration_m_s2: float,
+    max_linear_jerk_m_s3: float,
+    max_angular_velocity_rad_s: float,
+    max_angular_acceleration_rad_s2: float,
+    max_angular_jerk_rad_s3: float,
+) -> CartesianTrajectory: ...

@@ -367,14 +367,23 @@ pub(crate) fn plan_into(
         // Online: the cube inside the ball, the same every cycle, so that the state the last
         // cycle produced is always inside this cycle's box (a box reshaped each cycle can leave
         // the current state outside it, or leave an axis no room to move); the angular cube is
-        // shrunk by the re-anchoring margin (`chart.rs`). Offline: the box shaped by the demand,
+        // shrunk by the re-anchoring margin (`chart.rs`) except where the current state needs
+        // it. Offline: the box shaped by the demand,
         // time-optimal for straight-line moves under the norm limits.
         let chosen = if options.prefer_current {
             let mut cube = AxisBoxes::isotropic(v_max, a_max, j_max);
             if o == 3 {
                 let (mu_v, mu_a) = reanchor_margin(v_max, a_max, cube.acceleration[0], cube.jerk[0], h);
-                cube.velocity = cube.velocity.map(|l| l * (1.0 - mu_v));
-                cube.acceleration = cube.acceleration.map(|l| l * (1.0 - mu_a));
+                for i in 0..3 {
+                    // The shrunk cube, widened (at most back to the full cube, which the margin
+                    // reserves) to hold a current state that re-anchoring left just outside it:
+                    // then the OTG never has to brake it, and every box stays inside the ball.
+                    let (v, a, j) = (v0[o + i], a0[o + i], cube.jerk[i]);
+                    let reach = (v + a.max(0.0).powi(2) / (2.0 * j)).max(-v + a.min(0.0).powi(2) / (2.0 * j));
+                    let (full_v, full_a) = (cube.velocity[i], cube.acceleration[i]);
+                    cube.velocity[i] = (full_v * (1.0 - mu_v)).max(reach.min(full_v));
+                    cube.acceleration[i] = (full_a * (1.0 - mu_a)).max(a.abs().min(full_a));
+                }
             }
             cube
         } else {

@@ -6,6 +6,7 @@
 #![allow(clippy::type_complexity)]
 use pyo3::prelude::*;
 
+mod cartesian;
 mod collision;
 mod controller;
 mod errors;
@@ -21,6 +22,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     frames::register(m)?;
     otg::register(m)?;
+    cartesian::register(m)?;
     robot::register(m)?;
     tracking::register(m)?;
     collision::register(m)?;
