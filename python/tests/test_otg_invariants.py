@@ -208,9 +208,7 @@ def test_generator_fed_back_samples_its_plan_without_replanning() -> None:
 @pytest.mark.parametrize(
     "synchronization",
     [
-        pytest.param(
-            s, marks=_known_gap("replanning every cycle drifts for a few problems")
-        )
+        pytest.param(s, marks=_known_gap("replanning every cycle drifts for a few problems"))
         for s in ["none", "time"]
     ],
 )
