@@ -519,11 +519,12 @@ mod tests {
     use crate::Pose;
     use lissom_otg::MAX_DOFS;
 
-    /// The cases of `tests/otg_failures.txt` as inputs.
-    fn saved_failures() -> Vec<Input> {
+    /// The cases of `tests/otg_failures.txt` as inputs, with what lissom-otg does wrong.
+    fn saved_failures() -> Vec<(String, Input)> {
         let text = include_str!("../tests/otg_failures.txt");
         let mut cases = Vec::new();
         let mut input = Input::new(6);
+        let mut expect = String::new();
         for line in text.lines().filter(|l| !l.starts_with('#')) {
             let Some((key, rest)) = line.split_once(": ") else { continue };
             let values: Vec<Real> = rest.split_whitespace().filter_map(|v| v.parse().ok()).collect();
@@ -531,6 +532,7 @@ mod tests {
             array[..values.len().min(MAX_DOFS)].copy_from_slice(&values[..values.len().min(MAX_DOFS)]);
             match key {
                 "case" => input = Input::new(6),
+                "expect" => expect = rest.to_string(),
                 "dofs" => input = Input::new(values.first().map_or(6, |&d| d as usize)),
                 "synchronization" => {
                     input.synchronization =
@@ -548,7 +550,7 @@ mod tests {
                 "max_acceleration" => input.max_acceleration = array,
                 "min_acceleration" => input.min_acceleration = Some(array),
                 "max_jerk" => input.max_jerk = array,
-                "debug" => cases.push(input),
+                "debug" => cases.push((expect.clone(), input)),
                 _ => {}
             }
         }
@@ -558,12 +560,39 @@ mod tests {
     #[test]
     fn saved_otg_failures_are_planned() {
         let cases = saved_failures();
-        assert!(!cases.is_empty());
-        for (k, input) in cases.iter().enumerate() {
+        assert_eq!(cases.len(), 3);
+        for (k, (expect, input)) in cases.iter().enumerate() {
             let mut trajectory = Trajectory::new();
-            // FIXME(lissom-otg): these fail today. When lissom-otg plans them, this assertion
-            // fails: flip it, and remove the round-off clamp of `plan_relative`.
-            assert!(lissom_otg::plan(input, &mut trajectory).is_err(), "case {k} plans now: see FIXME");
+            let planned = lissom_otg::plan(input, &mut trajectory);
+            // FIXME(lissom-otg): each case fails today as `expect` says. When lissom-otg is
+            // fixed, the assertion for that case fails: update `expect` in the file (and for
+            // case 1 remove the round-off clamp of `plan_relative`).
+            match expect.as_str() {
+                "error" | "error_fixed_by_clamp" => {
+                    assert!(planned.is_err(), "case {k} plans now: see FIXME")
+                }
+                "velocity_overshoot" => {
+                    assert!(planned.is_ok());
+                    let (mut p, mut v, mut a, mut j) =
+                        ([0.0; MAX_DOFS], [0.0; MAX_DOFS], [0.0; MAX_DOFS], [0.0; MAX_DOFS]);
+                    let mut peak: Real = 0.0;
+                    for step in 0..=1000 {
+                        trajectory.at(
+                            trajectory.duration_s() * step as Real / 1000.0,
+                            &mut p,
+                            &mut v,
+                            &mut a,
+                            &mut j,
+                        );
+                        peak = peak.max(v[0] - input.max_velocity[0]);
+                    }
+                    assert!(peak > 0.1, "case {k} no longer overshoots ({peak}): see FIXME");
+                }
+                other => unreachable!("case {k}: unknown expect {other:?}"),
+            }
+            if expect != "error_fixed_by_clamp" {
+                continue;
+            }
             let mut input = *input;
             plan_relative(&mut input, &mut trajectory).expect("planned with the workaround");
             let (mut p, mut v, mut a, mut j) =
