@@ -1,7 +1,7 @@
 """The ``lissom`` command.
 
     lissom handover [--scenario FILE] [--out DIR] [--seed N] [--no-video] [--no-baselines]
-                    [--driver {auto,reactive,lissom}] [--duration S] [--quiet]
+                    [--driver {auto,reactive,lissom,controller}] [--duration S] [--quiet]
 
 Runs a simulated human-to-robot hand-over (the built-in default scenario unless ``--scenario``
 names a TOML file or a shipped scenario such as ``nominal``), writes the report into ``DIR``
@@ -72,7 +72,7 @@ def main(argv: list[str] | None = None) -> int:
     h.add_argument(
         "--driver",
         default="auto",
-        choices=["auto", "reactive", "lissom"],
+        choices=["auto", "reactive", "lissom", "controller"],
         help="what drives the arm (auto: lissom.Controller if available, else reactive)",
     )
     h.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -568,14 +568,15 @@ mod tests {
             // fixed, the assertion for that case fails: update `expect` in the file (and for
             // case 1 remove the round-off clamp of `plan_relative`).
             match expect.as_str() {
-                "error" | "error_fixed_by_clamp" => {
+                "error" => {
                     assert!(planned.is_err(), "case {k} plans now: see FIXME")
                 }
-                "velocity_overshoot" => {
-                    assert!(planned.is_ok());
+                // Fixed in lissom-otg: the trajectory exists, never goes faster than the start
+                // or the limit, and arrives.
+                "plans" => {
+                    assert!(planned.is_ok(), "case {k}: {planned:?}");
                     let (mut p, mut v, mut a, mut j) =
                         ([0.0; MAX_DOFS], [0.0; MAX_DOFS], [0.0; MAX_DOFS], [0.0; MAX_DOFS]);
-                    let mut peak: Real = 0.0;
                     for step in 0..=1000 {
                         trajectory.at(
                             trajectory.duration_s() * step as Real / 1000.0,
@@ -584,9 +585,14 @@ mod tests {
                             &mut a,
                             &mut j,
                         );
-                        peak = peak.max(v[0] - input.max_velocity[0]);
+                        for d in 0..input.dofs {
+                            let cap = input.max_velocity[d].max(input.current_velocity[d]) + 1e-9;
+                            assert!(v[d] <= cap, "case {k} dof {d}: v {} over {cap}", v[d]);
+                        }
                     }
-                    assert!(peak > 0.1, "case {k} no longer overshoots ({peak}): see FIXME");
+                    for d in 0..input.dofs {
+                        assert!((p[d] - input.target_position[d]).abs() < 1e-9, "case {k} dof {d} misses");
+                    }
                 }
                 other => unreachable!("case {k}: unknown expect {other:?}"),
             }

@@ -77,9 +77,13 @@ fn brake_down(v0: Real, a0: Real, lim: &Limits, strategy: Strategy) -> Shape {
         // Valid only if the velocity stays above vmax until the end: a brake that dips inside
         // the limits and comes back out would leave the safe set it had entered.
         let eps = 1e-12 * (1.0 + lim.vmax.abs());
-        if crate::velocity::append_velocity_change(&mut fast, v0, a0, lim.vmax, floor, lim)
-            && fast.run(v0, a0).v_lo >= lim.vmax - eps
-        {
+        // It must also never rise above where it starts (a velocity change that first
+        // accelerates would overshoot the limit further).
+        let ok = crate::velocity::append_velocity_change(&mut fast, v0, a0, lim.vmax, floor, lim) && {
+            let r = fast.run(v0, a0);
+            r.v_lo >= lim.vmax - eps && r.v_hi <= v0 + eps
+        };
+        if ok {
             return fast;
         }
     }

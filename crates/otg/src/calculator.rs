@@ -67,7 +67,14 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
         // state). Such a DoF plans without the brake when the durations it can then end in
         // reach arbitrarily far (so that it can synchronize); otherwise it brakes first.
         let mut direct = None;
-        if !brake.is_empty() && !velocity_interface && within_limits(v0, a0, &lim) {
+        // (Only for the velocity: an acceleration over its limit, even by round-off, always
+        // takes the brake's ramp back.)
+        if !brake.is_empty()
+            && !velocity_interface
+            && within_limits(v0, a0, &lim)
+            && a0 <= lim.amax
+            && a0 >= lim.amin
+        {
             let p = DofProblem::new(v0, a0, vf, af, pf - p0, lim, false).with_goal_scale(p0.abs() + pf.abs());
             if let Some(f) = analyze(&p).filter(|f| f.reaches_infinity()) {
                 direct = Some((p, f));

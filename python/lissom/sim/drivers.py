@@ -704,29 +704,290 @@ class ReactiveDriver:
 
 
 class ControllerDriver:
-    """Adapter for ``lissom.Controller`` (the project's reactive controller), when installed."""
+    """Drives the arm with ``lissom.Controller`` (the project's reactive controller).
+
+    The controller runs motions; it has no gripper and no notion of a hand-over. This adapter is
+    the small task layer above it (the paper's planner and supervisor roles): it plans the
+    joint-space reach to the pre-grasp pose (mode 3, a new main trajectory), then loads mode-1
+    target-tracking primitives (pre-grasp point, then grasp point, then hold on the object),
+    closes the gripper, and retreats home with a second joint plan once the person lets go.
+    Every cycle it translates the simulator's observation into ``lissom.controller.Observation``
+    and the controller's command back into a :class:`Command`.
+    """
+
+    auto_default = False
+    """Whether ``--driver auto`` picks this adapter. Off: with it, not every shipped scenario
+    ends as expected yet (see tests/test_sim_controller_driver.py)."""
 
     @staticmethod
     def available() -> bool:
         """Whether this build has a ``lissom.Controller`` this adapter can drive."""
-        return False
-
-    def __init__(self, arm: Arm, *, cycle_s: float, tcp_from_flange_m: float, name: str = "lissom") -> None:
         import lissom
 
-        if not hasattr(lissom, "Controller"):
-            raise RuntimeError("this lissom build has no Controller; use the built-in driver")
-        raise NotImplementedError("ControllerDriver: adapter not written yet")
+        return hasattr(lissom, "Controller")
 
-    def step(self, observation: Observation) -> Command:  # pragma: no cover - see __init__
-        raise NotImplementedError
+    def __init__(
+        self,
+        arm: Arm,
+        *,
+        cycle_s: float,
+        tcp_from_flange_m: float,
+        config: DriverConfig | None = None,
+        name: str = "lissom",
+    ) -> None:
+        if not self.available():
+            raise RuntimeError("this lissom build has no Controller; use the built-in driver")
+        from lissom.controller import Controller, ControllerConfig
+
+        self.arm = arm
+        self.name = name
+        self.cycle_s = cycle_s
+        self.config = config or DriverConfig()
+        self.tcp_from_flange_m = tcp_from_flange_m
+        # The built-in driver's geometry (reach limit, tool pose IK) plans the reach; its own
+        # cycle is never run.
+        self.geometry = ReactiveDriver(
+            arm, cycle_s=cycle_s, tcp_from_flange_m=tcp_from_flange_m, config=config
+        )
+        self.q_home = self.geometry.q_home.copy()
+        self.controller = Controller(
+            ControllerConfig(
+                robot=arm,
+                q0=self.q_home,
+                cycle_s=cycle_s,
+                measurement_noise_m=self.config.measurement_noise_m,
+                process_noise=self.config.process_noise,
+                target_lost_s=self.config.lost_after_s,
+            )
+        )
+        self.phase = "waiting"
+        self.offset = np.zeros(3)
+        self.gripper_closed = False
+        self.gripper_closed_s = 0.0
+        self.cmd_q = self.q_home.copy()
+        self.cmd_qdd = np.zeros(arm.dofs)
+        self.pending_plan: object | None = None
+        self.unreachable_since_s: float | None = None
+        self.unreachable_reported = False
+        self.last_step_t_s = -math.inf
+        self.last_target: F64 | None = None
+
+    # ---- the task layer ----
+
+    def _plan_to(self, q_target: F64) -> None:
+        """A rest-to-rest joint plan from the commanded joints to ``q_target``, sent next cycle
+        (the controller switches to it: mode 3)."""
+        self.pending_plan = self.controller.plan_waypoints(
+            np.array([self.cmd_q, q_target]), self.config.speed_scale
+        )
+
+    def _track(self, standoff_m: float, stop_distance_m: float | None) -> None:
+        """Track the grasp point with the tool point ``standoff_m`` back along the gripper's
+        axis. The controller tracks the flange origin and holds the flange's current
+        orientation, so the offset from the object centre is fixed in base axes."""
+        z = np.asarray(self.arm.fk(self.cmd_q))[:3, 2]
+        above = np.array([0.0, 0.0, _GRASP_POINT_ABOVE_CENTER_M])
+        self.offset = above - (self.tcp_from_flange_m + standoff_m) * z
+        self.controller.track(self.offset, stop_distance_m)
+
+    def _pregrasp_q(self, center: F64) -> tuple[F64 | None, float]:
+        """Joints of the pre-grasp pose for an object centred at ``center``, and how far the
+        pre-grasp point lies beyond the reach limit [m]."""
+        g, c = self.geometry, self.config
+        grasp_point = center + np.array([0.0, 0.0, _GRASP_POINT_ABOVE_CENTER_M])
+        approach_dir = tool_pose(grasp_point, 0.0, c.approach_tilt_rad)[:3, 2]
+        point, beyond = g._within_reach(grasp_point - c.pregrasp_offset_m * approach_dir)
+        if beyond > c.reach_tolerance_m:
+            return None, beyond
+        q = g._ik(point, self.cmd_q)
+        if q is None:
+            q = g._ik(point, np.array(c.ik_seed_q))
+        return q, beyond
+
+    def _human(self, obs: Observation):  # noqa: ANN202 - lissom.controller.Human, imported lazily
+        from lissom.controller import Human
+
+        shoulder = next((p.a for p in obs.person if p.name == "right_upper_arm"), obs.head)
+        # The offering hand and forearm hold the object: the gripper must get within
+        # centimetres of them, so they are not obstacles for the clearance monitor (the
+        # controller's monitor does not know which link is the gripper).
+        capsules = [(p.a, p.b, p.radius_m) for p in obs.person if not p.offering]
+        return Human(t_s=obs.t_s, head=obs.head, gaze=obs.gaze, shoulder=shoulder, capsules=capsules)
+
+    def step(self, obs: Observation) -> Command:
+        from lissom.controller import Observation as ControllerObservation
+
+        c = self.config
+        t = obs.t_s
+        events: list[tuple[str, str]] = []
+        center = obs.measurements[-1].position if obs.measurements else None
+
+        if self.phase == "waiting" and center is not None:
+            events.append(("target_acquired", f"object seen at {np.round(center, 3).tolist()}"))
+            self.phase = "reach_pending"
+        if self.phase in ("reach_pending", "approach") and center is not None:
+            q_target, beyond = self._pregrasp_q(center)
+            if q_target is None:
+                if self.unreachable_since_s is None:
+                    self.unreachable_since_s = t
+                if not self.unreachable_reported:
+                    self.unreachable_reported = True
+                    events.append(("unreachable", f"pre-grasp point {beyond:.3f} m beyond reach"))
+                if t - self.unreachable_since_s >= c.unreachable_timeout_s:
+                    events.append(("abort", f"object out of reach for {c.unreachable_timeout_s:g} s"))
+                    self.phase = "aborting"
+                    self._plan_to(self.q_home)
+            else:
+                self.unreachable_since_s = None
+                if self.unreachable_reported:
+                    self.unreachable_reported = False
+                    events.append(("reachable", "object back within reach"))
+                if self.phase == "reach_pending":
+                    self.phase = "reach"
+                    self._plan_to(q_target)
+                    events.append(("primitive", "reach (joint plan to the pre-grasp pose)"))
+        if self.phase == "hold":
+            if obs.released:
+                # A joint plan starts at rest, and the arm is following the hand. The object
+                # is no longer a target (it is in the gripper): vision stops feeding it, the
+                # controller suspends with the target lost and brakes; then the plan home.
+                self.phase = "retreat_brake"
+                events.append(("primitive", "hold -> retreat"))
+            elif not obs.grasped and t - self.gripper_closed_s > 0.1:
+                self.gripper_closed = False
+                self.phase = "approach"
+                self._track(c.pregrasp_offset_m, c.pregrasp_tolerance_m)
+                events.append(("gripper_open", "grasp missed"))
+
+        plan, self.pending_plan = self.pending_plan, None
+        cmd = self.controller.step(
+            ControllerObservation(
+                t_s=t,
+                q=obs.q,
+                qd=obs.qd,
+                tau_ext=obs.tau_ext,
+                vision=[] if self.phase == "retreat_brake" else [(m.t_s, m.position) for m in obs.measurements],
+                human=self._human(obs),
+                new_plan=plan,
+                plan_t1_s=None if plan is None else t,
+            )
+        )
+        events += self._translate_events(t, cmd.status)
+        if cmd.state == "stopped" and cmd.replan_requested:
+            # The stop's cause cleared: the controller asks for a new plan. Resume the phase.
+            self.controller.reset()
+            events.append(("resume", "clear of the person"))
+            if self.phase in ("approach", "grasp", "hold"):
+                self._track(self.offset_standoff(), None if self.phase == "hold" else c.grasp_tolerance_m)
+            elif self.phase in ("reach", "retreat", "aborting"):
+                self.phase = "reach_pending" if self.phase == "reach" else self.phase
+                if self.phase != "reach_pending":
+                    self._plan_to(self.q_home)
+
+        if self.phase == "retreat_brake":
+            # This phase's suspension is the adapter's doing, not an event of the hand-over.
+            events = [e for e in events if e[0] not in ("suspend", "resume")]
+            if cmd.state == "suspended" and float(np.max(np.abs(cmd.qd))) < 1e-3:
+                self.phase = "retreat"
+                self._plan_to(np.asarray(cmd.q, dtype=float))
+        finished = cmd.state == "done"
+        if finished and plan is None:
+            if self.phase == "reach":
+                self.phase = "approach"
+                self._track(c.pregrasp_offset_m, c.pregrasp_tolerance_m)
+                events.append(("primitive", "reach -> approach"))
+            elif self.phase == "approach":
+                self.phase = "grasp"
+                # No stop condition: the controller's also asks for the target's speed, which
+                # the noisy estimate rarely grants; the adapter closes on distance (below).
+                self._track(0.0, None)
+                events.append(("primitive", "approach -> grasp"))
+            elif self.phase == "retreat":
+                self.phase = "done"
+                events.append(("done", "back home with the object"))
+            elif self.phase == "aborting":
+                self.phase = "aborted"
+        if self.phase == "grasp" and cmd.target is not None:
+            flange = np.asarray(self.arm.fk(cmd.q))[:3, 3]
+            if norm(np.asarray(cmd.target) - flange) < _GRASP_CLOSE_M:
+                self.phase = "hold"
+                self.gripper_closed = True
+                self.gripper_closed_s = t
+                self._track(0.0, None)
+                events.append(("gripper_close", "tool at the grasp point"))
+                events.append(("primitive", "grasp -> hold"))
+
+        q = np.asarray(cmd.q, dtype=float)
+        qdd = np.asarray(cmd.qdd, dtype=float)
+        jerk = (qdd - self.cmd_qdd) / self.cycle_s
+        self.cmd_q, self.cmd_qdd = q, qdd
+        target = None if cmd.target is None else np.asarray(cmd.target, dtype=float) - self.offset
+        # The controller is "done" after each of its tasks; the hand-over only after the retreat.
+        state = {"done": "done", "aborted": "aborted", "aborting": "aborted"}.get(
+            self.phase, "executing" if cmd.state == "done" else cmd.state
+        )
+        return Command(
+            q=q,
+            qd=np.asarray(cmd.qd, dtype=float),
+            qdd=qdd,
+            jerk=jerk,
+            gripper_closed=self.gripper_closed,
+            state=state,
+            mode=cmd.mode or "hold",
+            primitive=self.phase,
+            target_estimate=target,
+            events=events,
+        )
+
+    def offset_standoff(self) -> float:
+        """The stand-off of the active tracking phase [m]."""
+        return self.config.pregrasp_offset_m if self.phase == "approach" else 0.0
+
+    def _translate_events(self, t_s: float, status: str) -> list[tuple[str, str]]:
+        """The controller's new log entries as the simulator's events."""
+        # The log is a ring buffer; entries are stamped with the cycle's time, so this cycle's
+        # are those after the previous cycle's.
+        new = [e for e in self.controller.events() if e[0] > self.last_step_t_s]
+        self.last_step_t_s = t_s
+        out = []
+        for _t, kind, detail in new:
+            if kind == "suspended":
+                out.append(("suspend", _SUSPEND_CAUSES.get(detail, f"cause {detail}")))
+            elif kind == "resumed":
+                out.append(("resume", "controller resumed"))
+            elif kind == "stop_began":
+                predicted = status == "stop_collision_predicted"
+                cause = "collision predicted" if predicted else "collision detected"
+                out.append(("stop", f"{cause} ({status})"))
+            elif kind == "fault":
+                out.append(("fault", f"controller fault {detail} ({status})"))
+            elif kind in ("replan_requested", "torque_over_threshold"):
+                out.append((kind, str(detail)))
+        return out
+
+
+# The detail codes of the controller's "suspended" events (lissom_controller::SuspendCause).
+_SUSPEND_CAUSES = {
+    1: "target lost by vision",
+    2: "target out of reach",
+    3: "person not looking",
+    4: "cost over threshold",
+}
+# The grasp point is this far above the object's centre (lissom.sim.run.GRASP_POINT_ABOVE_CENTER_M;
+# not imported: run imports this module).
+_GRASP_POINT_ABOVE_CENTER_M = 0.02
+# The gripper closes with the flange this close to where the controller wants it over the grasp
+# point [m]: the controller's tracking error in the sway scenarios is 1-3 cm, and the
+# simulator's grasp takes a tool point within 2 cm of the grasp point.
+_GRASP_CLOSE_M = 0.012
 
 
 def make_driver(
     kind: str, arm: Arm, *, cycle_s: float, tcp_from_flange_m: float
 ) -> ReactiveDriver | ControllerDriver:
     """``"reactive"`` (built-in, Kalman + target velocity), ``"raw_vision"`` (no Kalman filter),
-    ``"servo"`` (target as if at rest every cycle), ``"lissom"`` (``lissom.Controller``)."""
+    ``"servo"`` (target as if at rest every cycle), ``"lissom"`` or ``"controller"``
+    (``lissom.Controller``)."""
     if kind == "reactive":
         return ReactiveDriver(arm, cycle_s=cycle_s, tcp_from_flange_m=tcp_from_flange_m, name="reactive")
     if kind == "raw_vision":
@@ -737,6 +998,8 @@ def make_driver(
         return ReactiveDriver(
             arm, cycle_s=cycle_s, tcp_from_flange_m=tcp_from_flange_m, target_motion="at_rest", name="servo"
         )
-    if kind == "lissom":
+    if kind in ("lissom", "controller"):
         return ControllerDriver(arm, cycle_s=cycle_s, tcp_from_flange_m=tcp_from_flange_m)
-    raise ValueError(f"driver must be 'reactive', 'raw_vision', 'servo' or 'lissom', got {kind!r}")
+    raise ValueError(
+        f"driver must be 'reactive', 'raw_vision', 'servo', 'lissom' or 'controller', got {kind!r}"
+    )

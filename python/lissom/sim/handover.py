@@ -38,7 +38,8 @@ def main_driver_name(requested: str = "auto") -> str:
     import lissom
     from lissom.sim.drivers import ControllerDriver
 
-    return "lissom" if hasattr(lissom, "Controller") and ControllerDriver.available() else "reactive"
+    auto = hasattr(lissom, "Controller") and ControllerDriver.available() and ControllerDriver.auto_default
+    return "lissom" if auto else "reactive"
 
 
 def write_log_csv(result: RunResult, path: Path) -> Path:
