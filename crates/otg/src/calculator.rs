@@ -185,8 +185,7 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
         return Err(PlanError::Duration { duration_s: t_sync, max_s: tol::MAX_DURATION_S });
     }
 
-    let phase =
-        input.synchronization == Synchronization::Phase && try_phase(input, &dofs[..n], t_sync, trajectory);
+    let phase = input.synchronization == Synchronization::Phase && try_phase(&dofs[..n], t_sync, trajectory);
     if !phase {
         for i in 0..n {
             let Some(d) = &mut dofs[i] else { continue };
@@ -252,7 +251,7 @@ fn settle(d: &mut Dof, t_main: Real) -> Result<Real, PlanError> {
 /// the limiting DoF's, give every DoF the limiting DoF's pieces with proportionally scaled
 /// jerk, so the motion is a straight line in joint space. Returns `false` (and leaves the
 /// trajectory untouched) when the problem is not collinear or a scaled profile breaks a limit.
-fn try_phase(input: &Input, dofs: &[Option<Dof>], t_sync: Real, trajectory: &mut Trajectory) -> bool {
+fn try_phase(dofs: &[Option<Dof>], t_sync: Real, trajectory: &mut Trajectory) -> bool {
     let feature = |d: &Dof| [d.problem.pd, d.problem.v0, d.problem.a0, d.problem.vf, d.problem.af];
     // The limiting DoF: the synchronized one with the longest own minimum.
     let Some((k, lead)) = dofs
@@ -304,7 +303,6 @@ fn try_phase(input: &Input, dofs: &[Option<Dof>], t_sync: Real, trajectory: &mut
         }
         scaled[i] = s;
     }
-    let _ = input;
     for (i, d) in dofs.iter().enumerate() {
         if d.is_some() {
             let prof = &mut trajectory.profiles[i];

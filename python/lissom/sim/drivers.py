@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Literal, Protocol
+from typing import TYPE_CHECKING, Literal, Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -27,6 +27,10 @@ import numpy.typing as npt
 from lissom import IkError, otg, tracking
 from lissom.robot import Arm
 from lissom.sim.geometry import RobotCapsules, capsule_distances, norm
+
+if TYPE_CHECKING:
+    # Only in builds with the controller; imported where it is used.
+    from lissom.controller import Human
 
 __all__ = [
     "Command",
@@ -291,6 +295,8 @@ class ReactiveDriver:
         self.suspend_cause = ""
         self.clear_since_s: float | None = None
         self.unreachable_since_s: float | None = None
+        self.after_brake = "retreat"
+        """What follows the "braking" phase: "retreat" or "aborting" (both plan home)."""
         self.started = False
 
     # ---- helpers ----
@@ -715,9 +721,9 @@ class ControllerDriver:
     and the controller's command back into a :class:`Command`.
     """
 
-    auto_default = False
-    """Whether ``--driver auto`` picks this adapter. Off: with it, not every shipped scenario
-    ends as expected yet (see tests/test_sim_controller_driver.py)."""
+    auto_default = True
+    """Whether ``--driver auto`` picks this adapter: every shipped scenario ends as expected with
+    it (python/tests/test_sim_controller_driver.py)."""
 
     @staticmethod
     def available() -> bool:
@@ -758,6 +764,7 @@ class ControllerDriver:
                 measurement_noise_m=self.config.measurement_noise_m,
                 process_noise=self.config.process_noise,
                 target_lost_s=self.config.lost_after_s,
+                stop_clearance_m=self.config.stop_distance_m,
             )
         )
         self.phase = "waiting"
@@ -768,6 +775,8 @@ class ControllerDriver:
         self.cmd_qdd = np.zeros(arm.dofs)
         self.pending_plan: object | None = None
         self.unreachable_since_s: float | None = None
+        self.after_brake = "retreat"
+        """What follows the "braking" phase: "retreat" or "aborting" (both plan home)."""
         self.unreachable_reported = False
         self.last_step_t_s = -math.inf
         self.last_target: F64 | None = None
@@ -804,7 +813,7 @@ class ControllerDriver:
             q = g._ik(point, np.array(c.ik_seed_q))
         return q, beyond
 
-    def _human(self, obs: Observation):  # noqa: ANN202 - lissom.controller.Human, imported lazily
+    def _human(self, obs: Observation) -> Human:
         from lissom.controller import Human
 
         shoulder = next((p.a for p in obs.person if p.name == "right_upper_arm"), obs.head)
@@ -820,7 +829,11 @@ class ControllerDriver:
         c = self.config
         t = obs.t_s
         events: list[tuple[str, str]] = []
-        center = obs.measurements[-1].position if obs.measurements else None
+        # Where the object is: the controller's filtered estimate once it tracks (outliers
+        # rejected), the newest measurement before that. Checked once per new measurement.
+        center = None
+        if obs.measurements:
+            center = obs.measurements[-1].position if self.last_target is None else self.last_target
 
         if self.phase == "waiting" and center is not None:
             events.append(("target_acquired", f"object seen at {np.round(center, 3).tolist()}"))
@@ -835,8 +848,11 @@ class ControllerDriver:
                     events.append(("unreachable", f"pre-grasp point {beyond:.3f} m beyond reach"))
                 if t - self.unreachable_since_s >= c.unreachable_timeout_s:
                     events.append(("abort", f"object out of reach for {c.unreachable_timeout_s:g} s"))
-                    self.phase = "aborting"
-                    self._plan_to(self.q_home)
+                    if self.phase == "approach":
+                        self.phase, self.after_brake = "braking", "aborting"
+                    else:
+                        self.phase = "aborting"
+                        self._plan_to(self.q_home)
             else:
                 self.unreachable_since_s = None
                 if self.unreachable_reported:
@@ -851,7 +867,7 @@ class ControllerDriver:
                 # A joint plan starts at rest, and the arm is following the hand. The object
                 # is no longer a target (it is in the gripper): vision stops feeding it, the
                 # controller suspends with the target lost and brakes; then the plan home.
-                self.phase = "retreat_brake"
+                self.phase, self.after_brake = "braking", "retreat"
                 events.append(("primitive", "hold -> retreat"))
             elif not obs.grasped and t - self.gripper_closed_s > 0.1:
                 self.gripper_closed = False
@@ -860,36 +876,57 @@ class ControllerDriver:
                 events.append(("gripper_open", "grasp missed"))
 
         plan, self.pending_plan = self.pending_plan, None
+        offset_used = self.offset
         cmd = self.controller.step(
             ControllerObservation(
                 t_s=t,
                 q=obs.q,
                 qd=obs.qd,
                 tau_ext=obs.tau_ext,
-                vision=[] if self.phase == "retreat_brake" else [(m.t_s, m.position) for m in obs.measurements],
+                vision=[] if self.phase == "braking" else [(m.t_s, m.position) for m in obs.measurements],
                 human=self._human(obs),
                 new_plan=plan,
                 plan_t1_s=None if plan is None else t,
             )
         )
         events += self._translate_events(t, cmd.status)
-        if cmd.state == "stopped" and cmd.replan_requested:
-            # The stop's cause cleared: the controller asks for a new plan. Resume the phase.
+        if cmd.replan_requested and cmd.state in ("stopped", "replanning"):
+            # After a stop whose cause cleared, or MaxLoop: the controller asks for a new task.
+            # The arm is at rest; give it the current phase's task again.
             self.controller.reset()
-            events.append(("resume", "clear of the person"))
-            if self.phase in ("approach", "grasp", "hold"):
-                self._track(self.offset_standoff(), None if self.phase == "hold" else c.grasp_tolerance_m)
-            elif self.phase in ("reach", "retreat", "aborting"):
-                self.phase = "reach_pending" if self.phase == "reach" else self.phase
-                if self.phase != "reach_pending":
-                    self._plan_to(self.q_home)
+            self.cmd_q = np.asarray(cmd.q, dtype=float)
+            events.append(("resume", f"new task after {cmd.status}"))
+            if self.phase == "approach":
+                self._track(c.pregrasp_offset_m, c.pregrasp_tolerance_m)
+            elif self.phase in ("grasp", "hold"):
+                self._track(0.0, None)
+            elif self.phase == "reach":
+                self.phase = "reach_pending"
+            elif self.phase in ("retreat", "aborting", "braking"):
+                self.phase = "aborting" if self.phase == "aborting" else "retreat"
+                self._plan_to(self.q_home)
 
-        if self.phase == "retreat_brake":
-            # This phase's suspension is the adapter's doing, not an event of the hand-over.
+        if self.phase in ("braking", "retreat", "aborting"):
+            # The suspension that brakes for the plan home, and its end when the plan takes
+            # over, are the adapter's doing, not events of the hand-over.
             events = [e for e in events if e[0] not in ("suspend", "resume")]
-            if cmd.state == "suspended" and float(np.max(np.abs(cmd.qd))) < 1e-3:
-                self.phase = "retreat"
-                self._plan_to(np.asarray(cmd.q, dtype=float))
+        if self.phase == "braking":
+            at_rest = float(np.max(np.abs(cmd.qd))) < 1e-3
+            if cmd.state in ("suspended", "idle", "done") and at_rest:
+                self.phase = self.after_brake
+                self.cmd_q = np.asarray(cmd.q, dtype=float)
+                self._plan_to(self.q_home)
+        # Before the transitions below: the cycle that loads the grasp primitive still reports
+        # the approach's target.
+        if self.phase == "grasp" and cmd.target is not None:
+            flange = np.asarray(self.arm.fk(cmd.q))[:3, 3]
+            if norm(np.asarray(cmd.target) - flange) < _GRASP_CLOSE_M:
+                self.phase = "hold"
+                self.gripper_closed = True
+                self.gripper_closed_s = t
+                self._track(0.0, None)
+                events.append(("gripper_close", "tool at the grasp point"))
+                events.append(("primitive", "grasp -> hold"))
         finished = cmd.state == "done"
         if finished and plan is None:
             if self.phase == "reach":
@@ -907,24 +944,18 @@ class ControllerDriver:
                 events.append(("done", "back home with the object"))
             elif self.phase == "aborting":
                 self.phase = "aborted"
-        if self.phase == "grasp" and cmd.target is not None:
-            flange = np.asarray(self.arm.fk(cmd.q))[:3, 3]
-            if norm(np.asarray(cmd.target) - flange) < _GRASP_CLOSE_M:
-                self.phase = "hold"
-                self.gripper_closed = True
-                self.gripper_closed_s = t
-                self._track(0.0, None)
-                events.append(("gripper_close", "tool at the grasp point"))
-                events.append(("primitive", "grasp -> hold"))
 
+        # The target's estimate of this cycle (the offset of the primitive that produced it).
+        target = None if cmd.target is None else np.asarray(cmd.target, dtype=float) - offset_used
+        self.last_target = target if self.phase in ("approach", "grasp", "hold") else None
         q = np.asarray(cmd.q, dtype=float)
         qdd = np.asarray(cmd.qdd, dtype=float)
         jerk = (qdd - self.cmd_qdd) / self.cycle_s
         self.cmd_q, self.cmd_qdd = q, qdd
-        target = None if cmd.target is None else np.asarray(cmd.target, dtype=float) - self.offset
         # The controller is "done" after each of its tasks; the hand-over only after the retreat.
         state = {"done": "done", "aborted": "aborted", "aborting": "aborted"}.get(
-            self.phase, "executing" if cmd.state == "done" else cmd.state
+            "aborting" if self.phase == "braking" and self.after_brake == "aborting" else self.phase,
+            "executing" if cmd.state == "done" else cmd.state,
         )
         return Command(
             q=q,
@@ -938,10 +969,6 @@ class ControllerDriver:
             target_estimate=target,
             events=events,
         )
-
-    def offset_standoff(self) -> float:
-        """The stand-off of the active tracking phase [m]."""
-        return self.config.pregrasp_offset_m if self.phase == "approach" else 0.0
 
     def _translate_events(self, t_s: float, status: str) -> list[tuple[str, str]]:
         """The controller's new log entries as the simulator's events."""

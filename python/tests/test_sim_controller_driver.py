@@ -1,0 +1,103 @@
+"""The simulation driven by ``lissom.Controller`` through ``ControllerDriver`` (headless).
+
+The same expectations as the built-in driver's (tests/test_sim_scenarios.py), with the
+controller: they decide whether ``--driver auto`` may pick it.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+import pytest
+
+pytest.importorskip("mujoco")
+
+from lissom.cli import main  # noqa: E402
+from lissom.sim.drivers import ControllerDriver  # noqa: E402
+from lissom.sim.handover import main_driver_name  # noqa: E402
+from lissom.sim.metrics import metrics  # noqa: E402
+from lissom.sim.run import simulate  # noqa: E402
+from lissom.sim.scenario import shipped_scenario  # noqa: E402
+
+HANDED_OVER = ["nominal", "distracted", "dropouts_outliers", "fast_hand", "intrusion", "slow_cycle"]
+
+_cache: dict[str, dict] = {}
+
+
+def run(name: str) -> dict:
+    if name not in _cache:
+        _cache[name] = metrics(simulate(shipped_scenario(name), "controller"))
+    return _cache[name]
+
+
+def test_cli_nominal_with_the_controller_hands_over_without_contact(tmp_path: Path) -> None:
+    # 10 s: the controller's hand-over of the nominal scenario completes at about 6.5 s.
+    argv = ["handover", "--scenario", "nominal", "--driver", "controller", "--out", str(tmp_path)]
+    assert main(argv + ["--no-video", "--no-baselines", "--quiet", "--duration", "10"]) == 0
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["driver"] == "lissom"
+    assert m["outcome"] == "handed_over", m["events"]
+    assert 0.0 < m["handover_time_s"] < 10.0
+    assert m["robot_human_contacts"] == 0
+    for kind, ratio in m["max_limit_ratio"].items():
+        assert 0.0 < ratio <= 1.0, (kind, ratio)
+    kinds = [e["kind"] for e in m["events"]]
+    assert kinds.index("gripper_close") < kinds.index("grasp") < kinds.index("release")
+
+
+@pytest.mark.parametrize("name", HANDED_OVER)
+def test_controller_hands_over_without_contact_within_limits(name: str) -> None:
+    m = run(name)
+    assert m["driver"] == "lissom"
+    assert m["outcome"] == "handed_over", m["events"]
+    assert m["robot_human_contacts"] == 0
+    for kind, ratio in m["max_limit_ratio"].items():
+        assert 0.0 < ratio <= 1.0, (kind, ratio)
+
+
+def test_controller_suspends_while_the_person_looks_away() -> None:
+    m = run("distracted")
+    suspend = next(e for e in m["events"] if e["kind"] == "suspend")
+    resume = next(e for e in m["events"] if e["kind"] == "resume")
+    assert suspend["detail"] == "person not looking"
+    # The person turns away at 1.2 s and back at 4.0 s.
+    assert 1.2 <= suspend["t_s"] <= 1.8 and 4.0 <= resume["t_s"] <= 5.0
+
+
+def test_controller_suspends_during_the_dropout_and_rejects_outliers() -> None:
+    m = run("dropouts_outliers")
+    suspend = next(e for e in m["events"] if e["kind"] == "suspend")
+    resume = next(e for e in m["events"] if e["kind"] == "resume")
+    assert suspend["detail"] == "target lost by vision"
+    assert 1.5 < suspend["t_s"] < 2.3 < resume["t_s"] < 2.6
+    assert m["tracking_error_m"]["rms"] < 0.025
+
+
+def test_controller_stops_before_the_intruding_arm() -> None:
+    m = run("intrusion")
+    stop = next(e for e in m["events"] if e["kind"] == "stop")
+    assert stop["detail"].startswith("collision predicted")
+    assert 0.8 <= stop["t_s"] <= 3.0
+    assert m["robot_human_contacts"] == 0
+
+
+def test_controller_gives_up_on_an_unreachable_object() -> None:
+    m = run("unreachable")
+    assert m["outcome"] == "aborted"
+    kinds = [e["kind"] for e in m["events"]]
+    assert "unreachable" in kinds and "abort" in kinds
+    assert m["robot_human_contacts"] == 0
+    for ratio in m["max_limit_ratio"].values():
+        assert ratio <= 1.0
+
+
+def test_auto_picks_the_controller() -> None:
+    # Every expectation above holds with the controller, so "auto" drives with it.
+    assert ControllerDriver.available()
+    assert main_driver_name("auto") == "lissom"
+    assert main_driver_name("reactive") == "reactive"
