@@ -558,6 +558,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::needless_range_loop)] // DoF loops over parallel arrays
     fn saved_otg_failures_are_planned() {
         let cases = saved_failures();
         assert_eq!(cases.len(), 3);

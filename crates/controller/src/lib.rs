@@ -13,7 +13,8 @@
 //!   ([`JointGuard`]) that keeps the joint limits and is also the stop.
 //! * The supervisor ([`SupervisorState`], [`supervisor::TRANSITIONS`]) and its [`EventLog`].
 //! * [`ClearanceMonitor`] and [`Replanner`] are what the controller needs from a collision
-//!   checker and a planner; [`CapsuleClearance`] is a small built-in monitor.
+//!   checker and a planner; [`CapsuleClearance`] is a small built-in monitor and
+//!   [`CollisionClearance`] the one over lissom-collision (with a swept check).
 
 #![forbid(unsafe_code)]
 // `!(x > 0.0)` is how a check rejects NaN along with the out-of-range values; `x <= 0.0`
@@ -21,6 +22,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod checks;
+mod collision_monitor;
 mod config;
 mod controller;
 mod costmap;
@@ -37,6 +39,7 @@ mod switch;
 mod timelaw;
 mod trajectory;
 
+pub use collision_monitor::CollisionClearance;
 pub use config::{
     CartesianLimits, ConfigError, ControllerConfig, JointLimitSet, Thresholds, TimeLawLimits, Timeouts,
     MAX_JOINTS,
