@@ -8,9 +8,9 @@
 use std::time::Instant;
 
 use lissom_controller::{
-    BodyCapsule, CapsuleClearance, Command, ControlPrimitive, Controller as RustController, ControllerConfig,
-    EventKind, Human, JointTrajectory, Mode, Observation, PlanUpdate, Status, StopCondition, SupervisorState,
-    Vec3, VisionMeasurement,
+    BodyCapsule, CollisionClearance, Command, ControlPrimitive, Controller as RustController,
+    ControllerConfig, EventKind, Human, JointTrajectory, Mode, Observation, PlanUpdate, Status,
+    StopCondition, SupervisorState, Vec3, VisionMeasurement,
 };
 use numpy::{PyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -247,7 +247,14 @@ impl PyController {
             let t = read_vector(py, "external_torque_n_m", t, n)?;
             c.thresholds.external_torque_n_m[..n].copy_from_slice(&t);
         }
-        let monitor = Box::new(CapsuleClearance::new(&model));
+        // The clearance monitor is lissom-collision's: exact signed capsule distances and a
+        // swept check of the next motion with a proven bound between samples.
+        let mut clearance = CollisionClearance::new(&model, &[])
+            .map_err(|e| invalid_input(py, e.to_string(), Some("robot"), None, None))?;
+        // One pass at the slow-down margin and one at the stop margin: the controller acts on
+        // those two thresholds only, so refining between them buys nothing per cycle.
+        clearance.margin_refinements = 0;
+        let monitor = Box::new(clearance);
         let inner = RustController::new(model, c, monitor, &q0)
             .map_err(|e| invalid_input(py, e.to_string(), None, None, None))?;
         Ok(Self { inner: Box::new(inner), command: Command::new(n), dofs: n })
