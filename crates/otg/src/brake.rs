@@ -13,8 +13,7 @@ use lissom_math::Real;
 /// Whether the state is above the limits or must cross `vmax` (beyond round-off: a brake
 /// that ends exactly on a limit must not trigger another).
 fn overshoots_up(v: Real, a: Real, lim: &Limits) -> bool {
-    let v_eps = 1e-12 * (1.0 + lim.vmax.abs().max(lim.vmin.abs()));
-    let a_eps = 1e-12 * (1.0 + lim.amax.max(-lim.amin));
+    let (v_eps, a_eps) = lim.round_off();
     a > lim.amax + a_eps
         || v > lim.vmax + v_eps
         || (a > 0.0 && v + a * a / (2.0 * lim.jerk) > lim.vmax + v_eps)

@@ -215,8 +215,7 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
 
 /// Velocity and acceleration within their limits (round-off allowed).
 fn within_limits(v: Real, a: Real, lim: &Limits) -> bool {
-    let v_eps = 1e-12 * (1.0 + lim.vmax.abs().max(lim.vmin.abs()));
-    let a_eps = 1e-12 * (1.0 + lim.amax.max(-lim.amin));
+    let (v_eps, a_eps) = lim.round_off();
     v <= lim.vmax + v_eps && v >= lim.vmin - v_eps && a <= lim.amax + a_eps && a >= lim.amin - a_eps
 }
 

@@ -25,6 +25,13 @@ pub struct Limits {
 }
 
 impl Limits {
+    /// Round-off allowed when a state is compared with these limits: (velocity,
+    /// acceleration), relative to the limits' size.
+    #[inline]
+    pub fn round_off(&self) -> (Real, Real) {
+        (1e-12 * (1.0 + self.vmax.abs().max(self.vmin.abs())), 1e-12 * (1.0 + self.amax.max(-self.amin)))
+    }
+
     /// The limits seen by the mirrored problem (every p, v, a negated).
     #[inline]
     pub fn mirrored(&self) -> Self {
