@@ -227,6 +227,20 @@ fn point_tuple<'py>(py: Python<'py>, p: &PointMotion) -> PointTuple<'py> {
     (vec3_array(py, &p.position_m), vec3_array(py, &p.velocity_m_s), vec3_array(py, &p.acceleration_m_s2))
 }
 
+/// A point's position, velocity and acceleration from the `point_*` arguments.
+fn read_point_motion(
+    py: Python<'_>,
+    position: &Bound<'_, PyAny>,
+    velocity: Option<&Bound<'_, PyAny>>,
+    acceleration: Option<&Bound<'_, PyAny>>,
+) -> PyResult<PointMotion> {
+    Ok(PointMotion {
+        position_m: read_vec3(py, "point_position", position)?,
+        velocity_m_s: read_opt_vec3(py, "point_velocity", velocity)?,
+        acceleration_m_s2: read_opt_vec3(py, "point_acceleration", acceleration)?,
+    })
+}
+
 /// The motion in the parent frame of a point whose motion relative to a moving frame is given
 /// in that frame. Returns (position, velocity, acceleration), each (3,).
 #[pyfunction]
@@ -255,11 +269,7 @@ fn point_in_parent<'py>(
         angular_acceleration,
         "",
     )?;
-    let point = PointMotion {
-        position_m: read_vec3(py, "point_position", point_position)?,
-        velocity_m_s: read_opt_vec3(py, "point_velocity", point_velocity)?,
-        acceleration_m_s2: read_opt_vec3(py, "point_acceleration", point_acceleration)?,
-    };
+    let point = read_point_motion(py, point_position, point_velocity, point_acceleration)?;
     Ok(point_tuple(py, &motion::point_in_parent(&frame, &point)))
 }
 
@@ -290,11 +300,7 @@ fn point_in_frame<'py>(
         angular_acceleration,
         "",
     )?;
-    let point = PointMotion {
-        position_m: read_vec3(py, "point_position", point_position)?,
-        velocity_m_s: read_opt_vec3(py, "point_velocity", point_velocity)?,
-        acceleration_m_s2: read_opt_vec3(py, "point_acceleration", point_acceleration)?,
-    };
+    let point = read_point_motion(py, point_position, point_velocity, point_acceleration)?;
     Ok(point_tuple(py, &motion::point_in_frame(&frame, &point)))
 }
 
