@@ -67,7 +67,7 @@ fn main() {
                     traj.duration_s(),
                     err,
                     lim,
-                    traj.independent_min_durations_s()
+                    &traj.independent_min_durations_s()[..n]
                 );
             }
             Err(e) => println!("err {e}"),

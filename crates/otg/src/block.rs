@@ -133,7 +133,10 @@ fn crossing(problem: &DofProblem, which: usize, mut a: Sample, mut b: Sample, to
         let fm = m.value(which);
         // Within half the feasibility tolerance the edge is as exact as the goal itself (the
         // final state then misses by at most that much, far inside the stated precision).
-        let converged = fm.abs() <= 0.5 * tol || (t - last).abs() <= 4.0 * Real::EPSILON * t.abs();
+        // Against an end without any profile (-inf) the value says nothing about how far the
+        // edge is (it can be a flat stretch of a tiny motion): only the bracket decides.
+        let by_value = fm.abs() <= 0.5 * tol && fa.is_finite() && fb.is_finite();
+        let converged = by_value || (t - last).abs() <= 4.0 * Real::EPSILON * t.abs();
         if converged && fm >= -tol {
             return Sample { edge: true, ..m.completed(problem) };
         }

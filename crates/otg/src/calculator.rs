@@ -29,9 +29,15 @@ struct Dof {
     brake: Shape,
     brake_s: Real,
     problem: DofProblem,
-    feasible: Feasible,
+    /// The feasible durations; `None` until needed. A synchronized DoF is analyzed only when
+    /// the common duration found so far is not feasible for it: most DoFs of a multi-DoF
+    /// problem are not limiting, and checking one duration costs two closed-form reaches
+    /// where the analysis costs a scan.
+    feasible: Option<Feasible>,
     /// Joins the common duration.
     synchronized: bool,
+    /// Order of analysis: likely limiting DoFs first (see [`DofProblem::duration_guess`]).
+    guess: Real,
 }
 
 /// Plan the time-optimal synchronized trajectory for `input` into `trajectory`.
@@ -48,6 +54,7 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
             (input.current_position[i], input.current_velocity[i], input.current_acceleration[i]);
         trajectory.profiles[i] = Profile::start(p0, v0, a0);
         trajectory.independent_min_durations_s[i] = 0.0;
+        trajectory.pending_min_durations[i] = None;
         if !input.enabled[i] {
             continue;
         }
@@ -59,6 +66,13 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
             jerk: input.max_jerk[i],
         };
         let (vf, af, pf) = (input.target_velocity[i], input.target_acceleration[i], input.target_position[i]);
+        let synchronized = match input.synchronization {
+            Synchronization::None => false,
+            Synchronization::TimeIfNecessary => !(vf == 0.0 && af == 0.0),
+            Synchronization::Time | Synchronization::Phase => true,
+        };
+        // Phase synchronization compares every DoF's minimum, so it analyzes them all.
+        let lazy = synchronized && input.synchronization != Synchronization::Phase;
         let mut brake =
             if velocity_interface { velocity_brake(a0, &lim) } else { position_brake(v0, a0, &lim) };
         // A state inside the limits whose only fault is that a full-jerk stop would overshoot
@@ -80,32 +94,24 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
                 direct = Some((p, f));
             }
         }
+        let after_brake = |brake: &Shape| {
+            let after = brake.run(v0, a0);
+            DofProblem::new(after.v, after.a, vf, af, pf - (p0 + after.p), lim, velocity_interface)
+                .with_goal_scale(if velocity_interface { v0.abs() } else { p0.abs() + pf.abs() })
+        };
+        // Only the minimum is needed up front; gaps above it are looked up when a candidate
+        // duration lands beyond what this scan classified.
+        let plan_after = |brake: &Shape| {
+            let p = after_brake(brake);
+            analyze_until(&p, true).map(|f| (p, f))
+        };
         let (problem, feasible) = match direct {
-            Some(found) => {
+            Some((p, f)) => {
                 brake = Shape::new();
-                found
+                (p, Some(f))
             }
+            None if lazy && brake.is_empty() => (after_brake(&brake), None),
             None => {
-                let plan_after = |brake: &Shape| {
-                    let after = brake.run(v0, a0);
-                    let p = DofProblem::new(
-                        after.v,
-                        after.a,
-                        vf,
-                        af,
-                        pf - (p0 + after.p),
-                        lim,
-                        velocity_interface,
-                    )
-                    .with_goal_scale(if velocity_interface {
-                        v0.abs()
-                    } else {
-                        p0.abs() + pf.abs()
-                    });
-                    // Only the minimum is needed up front; gaps above it are looked up when a
-                    // candidate duration lands beyond what this scan classified.
-                    analyze_until(&p, true).map(|f| (p, f))
-                };
                 let mut best = plan_after(&brake);
                 if !brake.is_empty() && !velocity_interface {
                     // The other way back inside the limits; keep whichever arrives first.
@@ -120,18 +126,13 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
                         }
                     }
                 }
-                best.ok_or(PlanError::ExtremalProfile { dof: i })?
+                let (p, f) = best.ok_or(PlanError::ExtremalProfile { dof: i })?;
+                (p, Some(f))
             }
         };
         let brake_s = brake.duration();
-        trajectory.independent_min_durations_s[i] = brake_s + feasible.t_min;
-        let at_rest_target = input.target_velocity[i] == 0.0 && input.target_acceleration[i] == 0.0;
-        let synchronized = match input.synchronization {
-            Synchronization::None => false,
-            Synchronization::TimeIfNecessary => !at_rest_target,
-            Synchronization::Time | Synchronization::Phase => true,
-        };
-        dofs[i] = Some(Dof { brake, brake_s, problem, feasible, synchronized });
+        let guess = brake_s + feasible.map_or_else(|| problem.duration_guess(), |f| f.t_min);
+        dofs[i] = Some(Dof { brake, brake_s, problem, feasible, synchronized, guess });
     }
 
     let round = |t: Real| -> Real {
@@ -146,40 +147,71 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
     };
     let minimum = input.minimum_duration_s.unwrap_or(0.0);
 
-    // The common duration: scan candidates in increasing order.
+    // The common duration: the smallest that every synchronized DoF can end in. It only ever
+    // moves up, each time to the next duration some DoF can end in, so it never passes over
+    // a common one; it is found when a whole pass leaves it unchanged.
     let mut t_sync: Real = 0.0;
-    let any_sync = dofs[..n].iter().flatten().any(|d| d.synchronized);
-    if any_sync {
-        let mut t = round(
-            dofs[..n]
-                .iter()
-                .flatten()
-                .filter(|d| d.synchronized)
-                .map(|d| d.brake_s + d.feasible.t_min)
-                .fold(minimum, Real::max),
-        );
+    let mut order = [0usize; MAX_DOFS];
+    let mut m = 0;
+    for (i, d) in dofs[..n].iter().enumerate() {
+        if d.is_some_and(|d| d.synchronized) {
+            order[m] = i;
+            m += 1;
+        }
+    }
+    if m > 0 {
+        let guess = |i: usize| dofs[i].map_or(0.0, |d| d.guess);
+        // Insertion sort, likely limiting DoF first: the others are then mostly checked at
+        // the duration it sets and never analyzed.
+        for k in 1..m {
+            let mut j = k;
+            while j > 0 && guess(order[j - 1]) < guess(order[j]) {
+                order.swap(j - 1, j);
+                j -= 1;
+            }
+        }
+        let known = dofs[..n].iter().flatten().filter(|d| d.synchronized);
+        let mut t =
+            round(known.filter_map(|d| d.feasible.map(|f| d.brake_s + f.t_min)).fold(minimum, Real::max));
         let mut found = false;
-        // Each pass either accepts `t` or moves it to the next candidate that lifts a block;
-        // a DoF has at most MAX_BLOCKS gaps, so this ends.
+        // A pass that moves `t` has crossed some DoF's minimum or the end of one of its gaps
+        // (at most MAX_BLOCKS each), so this ends.
         for _ in 0..(MAX_DOFS * (crate::block::MAX_BLOCKS + 2)) {
-            let mut next = t;
-            for d in dofs[..n].iter_mut().flatten().filter(|d| d.synchronized) {
-                let t_main = (t - d.brake_s).max(d.feasible.t_min);
-                let resume = settle(d, t_main)?;
+            let mut moved = false;
+            for &i in &order[..m] {
+                let Some(d) = dofs[i].as_mut() else { continue };
+                let t_main = t - d.brake_s;
+                let resume = next_feasible(d, t_main).map_err(|e| at_dof(e, i))?;
                 if resume > t_main {
-                    next = next.max(round(d.brake_s + resume));
+                    let r = round(d.brake_s + resume);
+                    if r > t {
+                        t = r;
+                        moved = true;
+                    }
                 }
             }
-            if next == t {
+            if !moved {
                 found = true;
                 break;
             }
-            t = next;
         }
         if !found {
             return Err(PlanError::Synchronization { dof: 0, duration_s: t });
         }
         t_sync = t;
+    }
+    // Each DoF's own minimum: known when analyzed, else computed on request from the spec.
+    for i in 0..n {
+        let Some(d) = &dofs[i] else { continue };
+        let (value, pending) = match d.feasible {
+            Some(f) => (d.brake_s + f.t_min, None),
+            // Not analyzed: the DoF was checked feasible at the common duration, which bounds
+            // its own minimum (the analysis may place it a round-off above, where tiny motions
+            // leave a wide range of durations within the end-state tolerance).
+            None => (d.brake_s, Some((d.problem.spec(), t_sync - d.brake_s))),
+        };
+        trajectory.independent_min_durations_s[i] = value;
+        trajectory.pending_min_durations[i] = pending;
     }
     if t_sync > tol::MAX_DURATION_S {
         return Err(PlanError::Duration { duration_s: t_sync, max_s: tol::MAX_DURATION_S });
@@ -192,10 +224,11 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
             let t_main = if d.synchronized {
                 t_sync - d.brake_s
             } else {
-                settle(d, round(d.brake_s + d.feasible.t_min).max(minimum) - d.brake_s)?
+                let t_min = d.feasible.map_or(0.0, |f| f.t_min);
+                settle(d, round(d.brake_s + t_min).max(minimum) - d.brake_s)?
             };
             // `(brake + t_min) - brake` may round below `t_min`.
-            let t_main = t_main.max(d.feasible.t_min);
+            let t_main = d.feasible.map_or(t_main, |f| t_main.max(f.t_min));
             let main = shape_at(&d.problem, t_main)
                 .ok_or(PlanError::Synchronization { dof: i, duration_s: t_main + d.brake_s })?;
             let prof = &mut trajectory.profiles[i];
@@ -213,29 +246,63 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
     Ok(())
 }
 
+/// `e` with the index of the DoF it happened at.
+fn at_dof(e: PlanError, dof: usize) -> PlanError {
+    match e {
+        PlanError::ExtremalProfile { .. } => PlanError::ExtremalProfile { dof },
+        PlanError::Synchronization { duration_s, .. } => PlanError::Synchronization { dof, duration_s },
+        e => e,
+    }
+}
+
 /// Velocity and acceleration within their limits (round-off allowed).
 fn within_limits(v: Real, a: Real, lim: &Limits) -> bool {
     let (v_eps, a_eps) = lim.round_off();
     v <= lim.vmax + v_eps && v >= lim.vmin - v_eps && a <= lim.amax + a_eps && a >= lim.amin - a_eps
 }
 
+/// The first duration >= `t_main` that DoF `d` can end in. A DoF not analyzed yet is first
+/// checked at `t_main` itself and analyzed only if that fails.
+fn next_feasible(d: &mut Dof, t_main: Real) -> Result<Real, PlanError> {
+    if d.feasible.is_none() {
+        // Without the goal tolerance: where the reach barely moves with the duration (tiny
+        // motions) a tolerant check would accept durations well below the DoF's own minimum.
+        // A duration rejected only by round-off is accepted by `settle` after the analysis.
+        if t_main >= 0.0 && d.problem.margin(t_main) >= 0.0 {
+            return Ok(t_main);
+        }
+        d.feasible = Some(analyze_until(&d.problem, true).ok_or(PlanError::ExtremalProfile { dof: 0 })?);
+    }
+    settle(d, t_main)
+}
+
 /// The first duration >= `t_main` that DoF `d` can end in, completing its analysis when the
 /// quick scan (which stops at the minimum) did not reach that far.
 fn settle(d: &mut Dof, t_main: Real) -> Result<Real, PlanError> {
-    let t_main = t_main.max(d.feasible.t_min);
-    match d.feasible.contains(t_main) {
+    let mut f = match d.feasible {
+        Some(f) => f,
+        None => analyze_until(&d.problem, true).ok_or(PlanError::ExtremalProfile { dof: 0 })?,
+    };
+    let t_main = t_main.max(f.t_min);
+    match f.contains(t_main) {
         Some(true) => {}
-        Some(false) => return Ok(d.feasible.next_from(t_main)),
+        Some(false) => {
+            d.feasible = Some(f);
+            return Ok(f.next_from(t_main));
+        }
         None => {
             if d.problem.feasible(t_main) {
+                d.feasible = Some(f);
                 return Ok(t_main);
             }
-            d.feasible = analyze(&d.problem).ok_or(PlanError::ExtremalProfile { dof: 0 })?;
-            if d.feasible.contains(t_main) == Some(false) {
-                return Ok(d.feasible.next_from(t_main));
+            f = analyze(&d.problem).ok_or(PlanError::ExtremalProfile { dof: 0 })?;
+            d.feasible = Some(f);
+            if f.contains(t_main) == Some(false) {
+                return Ok(f.next_from(t_main));
             }
         }
     }
+    d.feasible = Some(f);
     // Classified feasible; confirm directly, since a gap narrower than the scan can resolve
     // would be classified so.
     if d.problem.feasible(t_main) {
@@ -257,7 +324,7 @@ fn try_phase(dofs: &[Option<Dof>], t_sync: Real, trajectory: &mut Trajectory) ->
         .iter()
         .enumerate()
         .filter_map(|(i, d)| d.as_ref().map(|d| (i, d)))
-        .max_by(|a, b| a.1.feasible.t_min.total_cmp(&b.1.feasible.t_min))
+        .max_by(|a, b| a.1.guess.total_cmp(&b.1.guess))
     else {
         return false;
     };

@@ -32,6 +32,30 @@ pub struct DofProblem {
     down: Reacher,
 }
 
+/// The few numbers a [`DofProblem`] is built from: what a trajectory keeps to answer questions
+/// about a DoF after planning without holding the (much larger) precomputed problem.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DofSpec {
+    v0: Real,
+    a0: Real,
+    vf: Real,
+    af: Real,
+    pd: Real,
+    lim: Limits,
+    velocity_interface: bool,
+    goal_scale: Real,
+}
+
+impl DofSpec {
+    /// The problem again, as planning built it.
+    pub fn problem(&self) -> DofProblem {
+        let mut p =
+            DofProblem::new(self.v0, self.a0, self.vf, self.af, self.pd, self.lim, self.velocity_interface);
+        p.goal_scale = self.goal_scale;
+        p
+    }
+}
+
 /// The interval of reachable outcomes at one duration, with the two extreme shapes.
 pub struct Reach {
     /// Smallest outcome.
@@ -60,6 +84,30 @@ impl DofProblem {
         let down = Reacher::new(-v0, -a0, -vf, -af, &lim.mirrored());
         let goal_scale = 1.0 + if velocity_interface { v0.abs() + vf.abs() } else { pd.abs() };
         Self { v0, a0, vf, af, pd, lim, velocity_interface, goal_scale, up, down }
+    }
+
+    /// What the problem was built from (see [`DofSpec`]).
+    pub fn spec(&self) -> DofSpec {
+        DofSpec {
+            v0: self.v0,
+            a0: self.a0,
+            vf: self.vf,
+            af: self.af,
+            pd: self.pd,
+            lim: self.lim,
+            velocity_interface: self.velocity_interface,
+            goal_scale: self.goal_scale,
+        }
+    }
+
+    /// A cheap guess of the shortest duration, for deciding which DoF to analyze first: the
+    /// duration at which the goal would be reached if the cruise at the velocity limit
+    /// (exact past [`DofProblem::linear_from`]) extended below it. Not a bound either way.
+    pub fn duration_guess(&self) -> Real {
+        if self.velocity_interface {
+            return self.earliest();
+        }
+        self.up.cruise_line_at(self.pd).max(self.down.cruise_line_at(-self.pd))
     }
 
     /// What must be hit exactly: the displacement, or the velocity change.

@@ -55,6 +55,15 @@ impl Reacher {
         self.cruise_from
     }
 
+    /// The duration at which the cruise line (the reach past [`Reacher::cruise_from`],
+    /// extended linearly below it) reaches `goal`; 0 when there is no valid cruise.
+    pub fn cruise_line_at(&self, goal: Real) -> Real {
+        match self.cruise_base {
+            Some(base) if self.lim.vmax > 0.0 => self.cruise_from + (goal - base) / self.lim.vmax,
+            _ => 0.0,
+        }
+    }
+
     /// The farthest-forward profile of duration `t`: `(displacement, shape)`, or `None` when
     /// no profile of that duration arrives in the target state.
     pub fn farthest(&self, t: Real) -> Option<(Real, Shape)> {
@@ -253,11 +262,15 @@ fn three_ramps(t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) ->
     // At the shortest possible duration with af above a0 the profile is the direct ramp
     // (w = 0 up to round-off, where k / w below would be noise).
     if w.abs() <= 1e-12 * (1.0 + a0.abs() + af.abs()) {
-        if af < a0 {
-            return None;
-        }
-        let ramps = Ramps { t1: (af - a0) / j, h1: 0.0, t2: 0.0, h2: 0.0, t3: 0.0 };
-        return Some((ramps, af, af));
+        // A duration at (or, for a start carrying round-off such as a0 = 1e-17, barely above)
+        // the direct ramp from a0 to af, where k / w below would be noise: the ramp towards
+        // af, with what time is left split between pushing forward and coming back. The
+        // velocity change is of the order j t^2, far below what the end-state check resolves.
+        let d = (af - a0) / j;
+        let t1 = time(0.5 * (t + d), t)?;
+        let t2 = time(0.5 * (t - d), t)?;
+        let ramps = Ramps { t1, h1: 0.0, t2, h2: 0.0, t3: 0.0 };
+        return Some((ramps, a0 + j * t1, af));
     }
     if !(w > 0.0) {
         return None;

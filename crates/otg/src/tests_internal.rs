@@ -237,3 +237,18 @@ fn generator_samples_when_fed_back_and_replans_on_change() {
     assert_eq!(code, ResultCode::Finished);
     assert!((out.new_position[0] - 2.0).abs() < 1e-9 && (out.new_position[1] + 0.5).abs() < 1e-9);
 }
+
+/// A start that only carries round-off (a0 = 1e-17, v0 = 1e-21, at the target) is done in
+/// about the time the round-off takes to remove, not after a long detour: the direct ramp
+/// is found even when the acceleration falls, and a crossing against durations with no
+/// profile is refined by its bracket, not stopped early on a flat stretch.
+#[test]
+fn round_off_starts_have_round_off_minimum() {
+    let lim = Limits { vmax: 3.9, vmin: -3.9, amax: 4.9, amin: -4.9, jerk: 3.4 };
+    for (v0, a0, bound) in [(0.0, 1.3e-17, 1e-16), (0.0, -1.3e-17, 1e-16), (1.5e-21, 0.0, 1e-10)] {
+        let p = DofProblem::new(v0, a0, 0.0, 0.0, 0.0, lim, false);
+        let f = analyze(&p).unwrap();
+        assert!(f.t_min <= bound, "v0 {v0:e} a0 {a0:e}: t_min {:e} > {bound:e}", f.t_min);
+        assert!(p.feasible(f.t_min));
+    }
+}

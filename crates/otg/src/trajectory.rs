@@ -1,5 +1,7 @@
 //! The synchronized multi-DoF result of [`crate::plan`].
 
+use crate::block::analyze_until;
+use crate::dof::DofSpec;
 use crate::input::MAX_DOFS;
 use crate::profile::Profile;
 use lissom_math::Real;
@@ -24,7 +26,12 @@ pub struct Trajectory {
     pub(crate) dofs: usize,
     pub(crate) duration_s: Real,
     pub(crate) profiles: [Profile; MAX_DOFS],
+    /// The DoF's own minimum, or (when pending) the time its brake takes.
     pub(crate) independent_min_durations_s: [Real; MAX_DOFS],
+    /// DoFs whose own minimum planning did not need (synchronized, not limiting): computed
+    /// on request from what the DoF's problem was built from.
+    /// With the duration the DoF was checked feasible at (which bounds the minimum).
+    pub(crate) pending_min_durations: [Option<(DofSpec, Real)>; MAX_DOFS],
 }
 
 impl Default for Trajectory {
@@ -41,6 +48,7 @@ impl Trajectory {
             duration_s: 0.0,
             profiles: [Profile::start(0.0, 0.0, 0.0); MAX_DOFS],
             independent_min_durations_s: [0.0; MAX_DOFS],
+            pending_min_durations: [None; MAX_DOFS],
         }
     }
 
@@ -54,9 +62,30 @@ impl Trajectory {
         self.duration_s
     }
 
-    /// For each DoF, the shortest duration it could reach its target in on its own [s].
-    pub fn independent_min_durations_s(&self) -> &[Real] {
-        &self.independent_min_durations_s[..self.dofs]
+    /// The shortest duration DoF `dof` could reach its target in on its own [s] (0 for a
+    /// disabled DoF or an index past [`Trajectory::dofs`]).
+    ///
+    /// Planning finds this only for the DoFs it needs it for (the limiting ones); for the
+    /// others it is computed here, on request, in a few microseconds and without allocating.
+    pub fn independent_min_duration_s(&self, dof: usize) -> Real {
+        if dof >= self.dofs {
+            return 0.0;
+        }
+        let before = self.independent_min_durations_s[dof];
+        match &self.pending_min_durations[dof] {
+            None => before,
+            // The trajectory exists, so the DoF has a feasible duration and this finds it.
+            Some((spec, feasible_s)) => {
+                before
+                    + analyze_until(&spec.problem(), true).map_or(*feasible_s, |f| f.t_min.min(*feasible_s))
+            }
+        }
+    }
+
+    /// [`Trajectory::independent_min_duration_s`] of every DoF; entries from
+    /// [`Trajectory::dofs`] on are 0.
+    pub fn independent_min_durations_s(&self) -> [Real; MAX_DOFS] {
+        core::array::from_fn(|i| self.independent_min_duration_s(i))
     }
 
     /// The profile of DoF `dof`.

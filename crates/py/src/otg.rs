@@ -742,7 +742,7 @@ impl PyTrajectory {
     /// For each DoF, the shortest duration it could reach its target in on its own [s].
     #[getter]
     fn independent_min_durations_s<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vector(py, self.inner.independent_min_durations_s())
+        vector(py, &self.inner.independent_min_durations_s()[..self.inner.dofs()])
     }
 
     /// For each DoF, when its own profile ends [s] (equal to `duration_s` unless the DoF is
