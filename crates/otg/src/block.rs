@@ -343,6 +343,8 @@ impl<'a> Scan<'a> {
         // A crossing matters when it is an edge of the feasible set: when feasibility differs
         // at the two ends, or when both gaps cross (an island or a short gap in between).
         let edge_between = a.feasible(tol) != b.feasible(tol) || (changed[0] && changed[1]);
+        // The first interval's probe, shared by both gaps (each computed when first needed).
+        let mut probe = Sample { t: a.t + 1e-3 * (b.t - a.t), gap: [Real::NAN; 2], edge: false };
         for which in 0..2 {
             if changed[which] && edge_between {
                 self.push(crossing(problem, which, a, b, tol));
@@ -355,12 +357,15 @@ impl<'a> Scan<'a> {
                 if !(f0.is_finite() && f1.is_finite()) || (f0 >= 0.0) != (f1 >= 0.0) {
                     continue;
                 }
-                let probe = Sample::at(problem, a.t + 1e-3 * (b.t - a.t));
+                if probe.gap[which].is_nan() {
+                    probe.gap[which] = problem.gap(which, probe.t);
+                }
                 let fq = probe.gap[which];
                 let extreme = if f0 < 0.0 { fq > f0 && fq > f1 } else { fq < f0 && fq < f1 };
                 if !extreme {
                     continue;
                 }
+                probe = probe.completed(problem);
                 (a, probe)
             } else {
                 (self.base[k - 1], a)

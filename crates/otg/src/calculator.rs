@@ -176,21 +176,27 @@ pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError>
         let mut found = false;
         // A pass that moves `t` has crossed some DoF's minimum or the end of one of its gaps
         // (at most MAX_BLOCKS each), so this ends.
-        for _ in 0..(MAX_DOFS * (crate::block::MAX_BLOCKS + 2)) {
-            let mut moved = false;
+        // DoFs checked in a row at the current `t` (the one that moved it counts when `t` is
+        // exactly the duration it found, so it is not checked again).
+        let mut accepted = 0;
+        'passes: for _ in 0..(MAX_DOFS * (crate::block::MAX_BLOCKS + 2)) {
             for &i in &order[..m] {
+                if accepted == m {
+                    found = true;
+                    break 'passes;
+                }
                 let Some(d) = dofs[i].as_mut() else { continue };
                 let t_main = t - d.brake_s;
                 let resume = next_feasible(d, t_main).map_err(|e| at_dof(e, i))?;
-                if resume > t_main {
-                    let r = round(d.brake_s + resume);
-                    if r > t {
-                        t = r;
-                        moved = true;
-                    }
+                let r = if resume > t_main { round(d.brake_s + resume) } else { t };
+                if r > t {
+                    t = r;
+                    accepted = usize::from(d.brake_s == 0.0 && t == resume);
+                } else {
+                    accepted += 1;
                 }
             }
-            if !moved {
+            if accepted == m {
                 found = true;
                 break;
             }
@@ -303,6 +309,10 @@ fn settle(d: &mut Dof, t_main: Real) -> Result<Real, PlanError> {
         }
     }
     d.feasible = Some(f);
+    // The minimum itself was found as a feasible sample.
+    if t_main == f.t_min {
+        return Ok(t_main);
+    }
     // Classified feasible; confirm directly, since a gap narrower than the scan can resolve
     // would be classified so.
     if d.problem.feasible(t_main) {

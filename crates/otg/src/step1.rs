@@ -11,7 +11,7 @@
 //! Every case fixes the free accelerations from two linear-in-time conditions (the duration
 //! and the velocity change), which reduces to at most a quadratic.
 
-use crate::shape::Shape;
+use crate::shape::{Run, Shape};
 use crate::velocity::{append_velocity_change, Limits};
 use lissom_math::Real;
 
@@ -24,8 +24,10 @@ pub struct Reacher {
     vf: Real,
     af: Real,
     lim: Limits,
-    head: Shape,
-    tail: Shape,
+    /// Minimum-time climb from `(v0, a0)` to `(vmax, 0)` (at most three pieces).
+    head: Shape<4>,
+    /// Minimum-time descent from `(vmax, 0)` to `(vf, af)`.
+    tail: Shape<4>,
     cruise_from: Real,
     /// Displacement of head plus tail when the cruise profile is valid, else `None`.
     cruise_base: Option<Real>,
@@ -38,15 +40,26 @@ impl Reacher {
         let mut tail = Shape::new();
         let ok = append_velocity_change(&mut head, v0, a0, lim.vmax, 0.0, lim)
             && append_velocity_change(&mut tail, lim.vmax, 0.0, vf, af, lim);
-        let cruise_from = if ok { head.duration() + tail.duration() } else { Real::INFINITY };
-        let mut me = Self { v0, a0, vf, af, lim: *lim, head, tail, cruise_from, cruise_base: None };
-        // The cruise profile's validity does not depend on its plateau length; its reach grows
-        // by vmax per second of plateau.
-        if ok {
-            me.cruise_base =
-                me.cruise(cruise_from).and_then(|s| accept(&s, cruise_from, v0, a0, vf, af, lim));
-        }
-        me
+        let (cruise_from, cruise_base) = if ok {
+            // The cruise profile's validity does not depend on its plateau length; its reach
+            // grows by vmax per second of plateau. With no plateau it is the head run on into
+            // the tail.
+            let h = head.run(v0, a0);
+            let t = tail.run(h.v, h.a);
+            let joined = Run {
+                p: h.p + t.p,
+                v: t.v,
+                a: t.a,
+                v_lo: h.v_lo.min(t.v_lo),
+                v_hi: h.v_hi.max(t.v_hi),
+                a_lo: h.a_lo.min(t.a_lo),
+                a_hi: h.a_hi.max(t.a_hi),
+            };
+            (head.duration() + tail.duration(), accept_run(&joined, v0, vf, af, lim))
+        } else {
+            (Real::INFINITY, None)
+        };
+        Self { v0, a0, vf, af, lim: *lim, head, tail, cruise_from, cruise_base }
     }
 
     /// From this duration on, the farthest profile cruises at `vmax` and its reach grows
@@ -100,9 +113,12 @@ impl Reacher {
         // limit, no limit is active and that answer is final. Otherwise the
         // acceleration-limited variants compete.
         if t >= self.cruise_from {
+            let base = self.cruise_base?;
             if !KEEP {
-                return self.cruise_base.map(|p| p + self.lim.vmax * (t - self.cruise_from));
+                return Some(base + self.lim.vmax * (t - self.cruise_from));
             }
+            // The profile that is kept is measured by running it: over long plateaus the
+            // linear extrapolation drifts from the executed motion by round-off.
             return check(self.cruise(t)?, out);
         }
         let j = lim.jerk;
@@ -148,8 +164,8 @@ impl Reacher {
     /// Accelerate to `vmax`, cruise, decelerate to `(vf, af)`.
     fn cruise(&self, t: Real) -> Option<Shape> {
         let rest = time(t - self.cruise_from, t)?;
-        let mut s = self.head;
-        (s.push(rest, 0.0) && s.extend(&self.tail)).then_some(s)
+        let mut s = Shape::new();
+        (s.extend(&self.head) && s.push(rest, 0.0) && s.extend(&self.tail)).then_some(s)
     }
 }
 
@@ -158,16 +174,21 @@ type Case = fn(Real, Real, Real, Real, Real, &Limits) -> Option<Ramps>;
 /// Check a candidate: right duration, right end state, limits held. Returns its displacement.
 #[inline(always)]
 fn accept(s: &Shape, t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) -> Option<Real> {
-    let r = s.run(v0, a0);
+    let ok_t = (s.duration() - t).abs() <= 1e-12 * (1.0 + t);
+    accept_run(&s.run(v0, a0), v0, vf, af, lim).filter(|_| ok_t)
+}
+
+/// The end-state and limit part of [`accept`], on a profile already run.
+#[inline(always)]
+fn accept_run(r: &Run, v0: Real, vf: Real, af: Real, lim: &Limits) -> Option<Real> {
     let vs = 1.0 + v0.abs().max(vf.abs()).max(lim.vmax.abs()).max(lim.vmin.abs());
     let as_ = 1.0 + lim.amax.max(-lim.amin);
-    let ok_t = (s.duration() - t).abs() <= 1e-12 * (1.0 + t);
     let ok_v =
         (r.v - vf).abs() <= 1e-9 * vs && r.v_hi <= lim.vmax + 1e-12 * vs && r.v_lo >= lim.vmin - 1e-12 * vs;
     let ok_a = (r.a - af).abs() <= 1e-9 * as_
         && r.a_hi <= lim.amax + 1e-12 * as_
         && r.a_lo >= lim.amin - 1e-12 * as_;
-    (ok_t && ok_v && ok_a).then_some(r.p)
+    (ok_v && ok_a).then_some(r.p)
 }
 
 /// Small negative times from round-off are zero; clearly negative ones reject the case.

@@ -41,8 +41,8 @@ impl Limits {
 
 /// Append to `shape` the minimum-time pieces from `(v0, a0)` to `(v1, a1)`.
 /// Accelerations must lie within `[amin, amax]`. Returns `false` if no such profile exists.
-pub fn append_velocity_change(
-    shape: &mut Shape,
+pub fn append_velocity_change<const N: usize>(
+    shape: &mut Shape<N>,
     v0: Real,
     a0: Real,
     v1: Real,
@@ -88,7 +88,7 @@ pub fn append_velocity_change(
 
 /// Minimum time to go from `(v0, a0)` to `(v1, a1)` (position free).
 pub fn velocity_change_time(v0: Real, a0: Real, v1: Real, a1: Real, lim: &Limits) -> Real {
-    let mut s = Shape::new();
+    let mut s = Shape::<4>::new();
     if append_velocity_change(&mut s, v0, a0, v1, a1, lim) {
         s.duration()
     } else {
