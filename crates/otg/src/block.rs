@@ -7,6 +7,7 @@
 //! each change of feasibility is refined by bisection to the last representable duration.
 
 use crate::dof::DofProblem;
+use crate::velocity::most_gain_durations;
 use lissom_math::Real;
 
 /// Most blocked gaps recorded per DoF (the theory allows two; extra room for round-off).
@@ -544,6 +545,28 @@ fn sort_by_time(pts: &mut [Sample]) {
 /// The edge between durations with and without any profile, bisected between `a` and `b`
 /// (`a_none`: no profile at `a`); returns the sample on the side that has profiles.
 fn reach_edge(problem: &DofProblem, mut a: Real, mut b: Real, a_none: bool) -> Sample {
+    // The edge in closed form where the acceleration limits make it (see
+    // `most_gain_durations`), confirmed by a sample on each side; bisection otherwise (the
+    // velocity limits can make edges too).
+    let none = |t: Real| problem.gaps(t).0 == Real::NEG_INFINITY;
+    let (v0, a0, vf, af, lim) = (problem.v0, problem.a0, problem.vf, problem.af, &problem.lim);
+    let most = most_gain_durations(vf - v0, a0, af, lim);
+    let least = most_gain_durations(v0 - vf, -a0, -af, &lim.mirrored());
+    let (lo, hi) = (a.min(b), a.max(b));
+    for e in most.into_iter().chain(least) {
+        if !(e > lo && e < hi) {
+            continue;
+        }
+        // Step to the side with profiles, and check the other side has none.
+        let (inside, outside) = if a_none == (a < b) { (1.0, -1.0) } else { (-1.0, 1.0) };
+        for k in [0.0, 1.0, 16.0] {
+            let t = e * (1.0 + inside * k * 4.0 * Real::EPSILON);
+            let beyond = e * (1.0 + outside * 1e-9);
+            if t > lo && t < hi && !none(t) && beyond > lo && beyond < hi && none(beyond) {
+                return Sample::at(problem, t);
+            }
+        }
+    }
     for _ in 0..60 {
         let m = 0.5 * (a + b);
         if !(m > a.min(b) && m < a.max(b)) {

@@ -6,7 +6,9 @@ use crate::block::analyze;
 use crate::brake::position_brake;
 use crate::dof::DofProblem;
 use crate::shape::Shape;
-use crate::velocity::{append_velocity_change, most_velocity_gain, velocity_change_time, Limits};
+use crate::velocity::{
+    append_velocity_change, most_gain_durations, most_velocity_gain, velocity_change_time, Limits,
+};
 use lissom_math::Real;
 
 /// Small deterministic generator (xorshift) so the tests need no dependency.
@@ -251,4 +253,29 @@ fn round_off_starts_have_round_off_minimum() {
         assert!(f.t_min <= bound, "v0 {v0:e} a0 {a0:e}: t_min {:e} > {bound:e}", f.t_min);
         assert!(p.feasible(f.t_min));
     }
+}
+
+/// Every duration `most_gain_durations` returns gains exactly the asked velocity change in
+/// the most-gain profile of that duration (built independently by `most_velocity_gain`), and
+/// where the most gain first falls and then rises (negative peaks) both roots are found.
+#[test]
+fn most_gain_durations_hit_the_velocity_change() {
+    let mut rng = Rng(11);
+    let mut two_roots = 0;
+    for _ in 0..trials() {
+        let lim = rng.limits();
+        let a0 = rng.uniform(lim.amin, lim.amax);
+        let a1 = rng.uniform(lim.amin, lim.amax);
+        let dv = rng.uniform(-5.0, 5.0);
+        let roots = most_gain_durations(dv, a0, a1, &lim);
+        two_roots += usize::from(roots.iter().all(|t| t.is_finite()));
+        for t in roots.into_iter().filter(|t| t.is_finite()) {
+            let s = most_velocity_gain(t, a0, a1, &lim).unwrap();
+            let r = s.run(0.0, a0);
+            let scale = 1.0 + dv.abs() + a0.abs() + a1.abs();
+            assert!((r.v - dv).abs() <= 1e-9 * scale, "dv {dv} a0 {a0} a1 {a1} t {t}: gain {}", r.v);
+            assert!((r.a - a1).abs() <= 1e-9 * scale);
+        }
+    }
+    assert!(two_roots > 0, "no case with a falling and a rising root");
 }

@@ -113,3 +113,34 @@ pub fn most_velocity_gain(t: Real, a0: Real, a1: Real, lim: &Limits) -> Option<S
         && s.push(((peak - a1) / j).max(0.0), -j);
     ok.then_some(s)
 }
+
+/// The durations (up to two, NaN where none) at which the most velocity that can be gained
+/// going from acceleration `a0` to `a1` equals `dv`, under the acceleration limits (the
+/// velocity limits are ignored). The most gain is the ramp to a peak `p` and back,
+/// `(2 p^2 - a0^2 - a1^2) / 2j` with `p = (j T + a0 + a1) / 2`, capped by a plateau at `amax`:
+/// while the peak is negative it falls with the duration, then rises, so a velocity change
+/// can be reached, lost and reached again. Together with the same on the mirrored problem
+/// (the least gain) these are the edges of the durations with any profile at all.
+pub fn most_gain_durations(dv: Real, a0: Real, a1: Real, lim: &Limits) -> [Real; 2] {
+    let j = lim.jerk;
+    let q = j * dv + (a0 * a0 + a1 * a1) / 2.0;
+    let mut out = [Real::NAN; 2];
+    if !(q >= 0.0) {
+        return out;
+    }
+    let s = q.sqrt();
+    // A peak below the larger end acceleration is no ramp up and back.
+    let floor = a0.max(a1);
+    for (k, p) in [-s, s].into_iter().enumerate() {
+        if p < floor {
+            continue;
+        }
+        out[k] = if p <= lim.amax {
+            (2.0 * p - a0 - a1) / j
+        } else {
+            let ramps = (2.0 * lim.amax * lim.amax - a0 * a0 - a1 * a1) / (2.0 * j);
+            (dv - ramps) / lim.amax + (2.0 * lim.amax - a0 - a1) / j
+        };
+    }
+    out
+}
