@@ -151,6 +151,20 @@ impl DofProblem {
         Some(Reach { lo: -lo_neg, lo_shape: lo_shape.scaled(-1.0), hi, hi_shape })
     }
 
+    /// The upper end of the reachable outcomes at `t` (position interface), its shape written
+    /// into `shape`.
+    pub fn hi_into(&self, t: Real, shape: &mut Shape) -> Option<Real> {
+        self.up.farthest_into(t, shape)
+    }
+
+    /// The lower end of the reachable outcomes at `t` (position interface), its shape written
+    /// into `shape`.
+    pub fn lo_into(&self, t: Real, shape: &mut Shape) -> Option<Real> {
+        let lo_neg = self.down.farthest_into(t, shape)?;
+        *shape = shape.scaled(-1.0);
+        Some(-lo_neg)
+    }
+
     /// How far each end of the reachable interval at `t` lies beyond the goal:
     /// `(hi - goal, goal - lo)`, both >= 0 when `t` is feasible; `-inf` when no profile of
     /// that duration exists.

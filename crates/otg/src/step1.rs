@@ -24,6 +24,7 @@ pub struct Reacher {
     vf: Real,
     af: Real,
     lim: Limits,
+    bounds: Bounds,
     /// Minimum-time climb from `(v0, a0)` to `(vmax, 0)` (at most three pieces).
     head: Shape<4>,
     /// Minimum-time descent from `(vmax, 0)` to `(vf, af)`.
@@ -55,11 +56,12 @@ impl Reacher {
                 a_lo: h.a_lo.min(t.a_lo),
                 a_hi: h.a_hi.max(t.a_hi),
             };
-            (head.duration() + tail.duration(), accept_run(&joined, v0, vf, af, lim))
+            (head.duration() + tail.duration(), accept_run(&joined, vf, af, &Bounds::new(v0, vf, lim)))
         } else {
             (Real::INFINITY, None)
         };
-        Self { v0, a0, vf, af, lim: *lim, head, tail, cruise_from, cruise_base }
+        let bounds = Bounds::new(v0, vf, lim);
+        Self { v0, a0, vf, af, lim: *lim, bounds, head, tail, cruise_from, cruise_base }
     }
 
     /// From this duration on, the farthest profile cruises at `vmax` and its reach grows
@@ -84,6 +86,11 @@ impl Reacher {
         self.solve::<true>(t, &mut shape).map(|p| (p, shape))
     }
 
+    /// [`Reacher::farthest`] writing the shape into `shape` (left unspecified on `None`).
+    pub fn farthest_into(&self, t: Real, shape: &mut Shape) -> Option<Real> {
+        self.solve::<true>(t, shape)
+    }
+
     /// Only the displacement of [`Reacher::farthest`] (the scan needs no shapes).
     pub fn farthest_value(&self, t: Real) -> Option<Real> {
         let mut unused = Shape::new();
@@ -103,7 +110,7 @@ impl Reacher {
             });
         }
         let check = |s: Shape, out: &mut Shape| {
-            let p = accept(&s, t, v0, a0, vf, af, lim)?;
+            let p = accept(&s, t, v0, a0, vf, af, &self.bounds)?;
             if KEEP {
                 *out = s;
             }
@@ -126,7 +133,7 @@ impl Reacher {
         // farthest profile has; try that variant first and the others only if it fails.
         let mut order: [Case; 3] = [three_ramps_hold_max, three_ramps_hold_min, three_ramps_hold_both];
         if let Some((r, ap, am)) = three_ramps(t, v0, a0, vf, af, lim) {
-            if let Some(p) = r.value(v0, a0, vf, af, lim) {
+            if let Some(p) = r.value(v0, a0, vf, af, j, &self.bounds) {
                 if KEEP {
                     *out = r.shape(j);
                 }
@@ -144,7 +151,7 @@ impl Reacher {
         let mut best: Option<Real> = None;
         for case in order {
             if let Some(r) = case(t, v0, a0, vf, af, lim) {
-                if let Some(p) = r.value(v0, a0, vf, af, lim) {
+                if let Some(p) = r.value(v0, a0, vf, af, j, &self.bounds) {
                     if best.is_none_or(|bp| p > bp) {
                         best = Some(p);
                         if KEEP {
@@ -173,22 +180,44 @@ type Case = fn(Real, Real, Real, Real, Real, &Limits) -> Option<Ramps>;
 
 /// Check a candidate: right duration, right end state, limits held. Returns its displacement.
 #[inline(always)]
-fn accept(s: &Shape, t: Real, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) -> Option<Real> {
+fn accept(s: &Shape, t: Real, v0: Real, a0: Real, vf: Real, af: Real, b: &Bounds) -> Option<Real> {
     let ok_t = (s.duration() - t).abs() <= 1e-12 * (1.0 + t);
-    accept_run(&s.run(v0, a0), v0, vf, af, lim).filter(|_| ok_t)
+    accept_run(&s.run(v0, a0), vf, af, b).filter(|_| ok_t)
 }
 
 /// The end-state and limit part of [`accept`], on a profile already run.
 #[inline(always)]
-fn accept_run(r: &Run, v0: Real, vf: Real, af: Real, lim: &Limits) -> Option<Real> {
-    let vs = 1.0 + v0.abs().max(vf.abs()).max(lim.vmax.abs()).max(lim.vmin.abs());
-    let as_ = 1.0 + lim.amax.max(-lim.amin);
-    let ok_v =
-        (r.v - vf).abs() <= 1e-9 * vs && r.v_hi <= lim.vmax + 1e-12 * vs && r.v_lo >= lim.vmin - 1e-12 * vs;
-    let ok_a = (r.a - af).abs() <= 1e-9 * as_
-        && r.a_hi <= lim.amax + 1e-12 * as_
-        && r.a_lo >= lim.amin - 1e-12 * as_;
+fn accept_run(r: &Run, vf: Real, af: Real, b: &Bounds) -> Option<Real> {
+    let ok_v = (r.v - vf).abs() <= b.v_end && r.v_hi <= b.v_hi && r.v_lo >= b.v_lo;
+    let ok_a = (r.a - af).abs() <= b.a_end && r.a_hi <= b.a_hi && r.a_lo >= b.a_lo;
     (ok_v && ok_a).then_some(r.p)
+}
+
+/// What a candidate profile must keep, with the round-off allowed: the limits (1e-12 of the
+/// problem's scale) and the end state (1e-9). Fixed per problem, so computed once.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Bounds {
+    v_hi: Real,
+    v_lo: Real,
+    a_hi: Real,
+    a_lo: Real,
+    v_end: Real,
+    a_end: Real,
+}
+
+impl Bounds {
+    fn new(v0: Real, vf: Real, lim: &Limits) -> Self {
+        let vs = 1.0 + v0.abs().max(vf.abs()).max(lim.vmax.abs()).max(lim.vmin.abs());
+        let as_ = 1.0 + lim.amax.max(-lim.amin);
+        Self {
+            v_hi: lim.vmax + 1e-12 * vs,
+            v_lo: lim.vmin - 1e-12 * vs,
+            a_hi: lim.amax + 1e-12 * as_,
+            a_lo: lim.amin - 1e-12 * as_,
+            v_end: 1e-9 * vs,
+            a_end: 1e-9 * as_,
+        }
+    }
 }
 
 /// Small negative times from round-off are zero; clearly negative ones reject the case.
@@ -223,8 +252,7 @@ impl Ramps {
     /// `(vf, af)`. Closed-form integration of the five pieces, tracking the velocity peak
     /// (where the falling ramp crosses a = 0) and valleys (where a rising ramp does).
     #[inline(always)]
-    fn value(&self, v0: Real, a0: Real, vf: Real, af: Real, lim: &Limits) -> Option<Real> {
-        let j = lim.jerk;
+    fn value(&self, v0: Real, a0: Real, vf: Real, af: Real, j: Real, b: &Bounds) -> Option<Real> {
         let (mut p, mut v, mut a) = (0.0, v0, a0);
         let (mut v_lo, mut v_hi) = (v0.min(vf), v0.max(vf));
         // A ramp with jerk `jj` over `tt`, noting the interior velocity extremum.
@@ -254,14 +282,12 @@ impl Ramps {
             v_lo = v_lo.min(vk);
             v_hi = v_hi.max(vk);
         }
-        let vs = 1.0 + v0.abs().max(vf.abs()).max(lim.vmax.abs()).max(lim.vmin.abs());
-        let as_ = 1.0 + lim.amax.max(-lim.amin);
-        let ok = v_hi <= lim.vmax + 1e-12 * vs
-            && v_lo >= lim.vmin - 1e-12 * vs
-            && a_peak <= lim.amax + 1e-12 * as_
-            && a_valley >= lim.amin - 1e-12 * as_
-            && (v - vf).abs() <= 1e-9 * vs
-            && (a - af).abs() <= 1e-9 * as_;
+        let ok = v_hi <= b.v_hi
+            && v_lo >= b.v_lo
+            && a_peak <= b.a_hi
+            && a_valley >= b.a_lo
+            && (v - vf).abs() <= b.v_end
+            && (a - af).abs() <= b.a_end;
         ok.then_some(p)
     }
 

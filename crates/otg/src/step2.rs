@@ -5,15 +5,31 @@
 //! goal, is itself a valid profile (the reachable set is convex): same duration, same end
 //! velocity and acceleration, limits kept, jerk within its bound.
 
-use crate::dof::DofProblem;
+use crate::dof::{DofProblem, Reach};
 use crate::shape::{Shape, BLEND_CAP};
 use lissom_math::Real;
 
 /// The profile of duration `t` hitting the goal, or `None` if `t` is not feasible.
 pub fn shape_at(problem: &DofProblem, t: Real) -> Option<Shape<BLEND_CAP>> {
-    let r = problem.reach(t)?;
     let goal = problem.goal();
     let tol = problem.goal_tolerance();
+    let r = if problem.velocity_interface {
+        problem.reach(t)?
+    } else {
+        // A goal at (or within tolerance past) the upper end needs only that end's shape: it
+        // is the profile. This is the limiting DoF at its own minimum half of the time.
+        let mut hi_shape = Shape::new();
+        let hi = problem.hi_into(t, &mut hi_shape)?;
+        if goal > hi + tol {
+            return None;
+        }
+        if goal >= hi {
+            return widen(&hi_shape);
+        }
+        let mut lo_shape = Shape::new();
+        let lo = problem.lo_into(t, &mut lo_shape)?;
+        Reach { lo, lo_shape, hi, hi_shape }
+    };
     if goal > r.hi + tol || goal < r.lo - tol {
         return None;
     }
