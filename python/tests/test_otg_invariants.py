@@ -228,9 +228,13 @@ def test_generator_replanning_every_cycle_still_arrives_on_time(synchronization:
             generator.reset()
             result = generator.update(problem)
             assert result.ok and result.new_calculation
-            if synchronization == "none" and not result.finished:
+            if synchronization == "none":
+                # Only DoFs still on their own profile: one that has arrived keeps its target
+                # acceleration, and a replan from there must leave the target and come back.
+                on_profile = k * cycle_s <= traj.profile_durations_s
                 p, _, _ = traj.at(k * cycle_s)
-                assert np.max(np.abs(result.new_position - p)) <= 1e-7, (i, k, problem)
+                error = np.abs(result.new_position - p)[on_profile]
+                assert np.max(error, initial=0.0) <= 1e-7, (i, k, problem)
             result.pass_to_input(problem)
             if result.finished:
                 break
