@@ -205,12 +205,17 @@ def test_generator_fed_back_samples_its_plan_without_replanning() -> None:
         assert generator.trajectory.duration_s == traj.duration_s
 
 
+REPLAN_EVERY_CYCLE_GAPS = {
+    "none": "a DoF replanned from its own commanded state drifts by ~1e-6 for a few problems",
+    "time": "with blocked durations the synchronized plan is not unique and replanning every cycle "
+    "drifts; Ruckig drifts on the same loop too (problem 0 of this seed: first plan 13.7 s, Ruckig "
+    "still moving at 41 s, ours at 32 s; problem 2: Ruckig raises in step 1)",
+}
+
+
 @pytest.mark.parametrize(
     "synchronization",
-    [
-        pytest.param(s, marks=_known_gap("replanning every cycle drifts for a few problems"))
-        for s in ["none", "time"]
-    ],
+    [pytest.param(s, marks=_known_gap(REPLAN_EVERY_CYCLE_GAPS[s])) for s in ["none", "time"]],
 )
 def test_generator_replanning_every_cycle_still_arrives_on_time(synchronization: str) -> None:
     """Replanning from the commanded state every cycle (reset before each update) must reach
