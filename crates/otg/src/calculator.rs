@@ -36,8 +36,24 @@ struct Dof {
 
 /// Plan the time-optimal synchronized trajectory for `input` into `trajectory`.
 ///
-/// On error `trajectory` is left in an unspecified but valid state.
+/// With position limits (`Input::min_position`, `max_position`) the trajectory stays inside
+/// them; `position_limits.rs` describes how.
+///
+/// On error `trajectory` is left in an unspecified but valid state, except for
+/// [`PlanError::PositionLimitUnavoidable`], after which it holds the braking trajectory
+/// ([`PlanError::trajectory_usable`]).
 pub fn plan(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError> {
+    trajectory.position_limit_recovery_s = None;
+    plan_unconstrained(input, trajectory)?;
+    if input.has_position_limits() {
+        crate::position_limits::enforce(input, trajectory)?;
+    }
+    Ok(())
+}
+
+/// [`plan`] without the position limits: the time-optimal trajectory under the velocity,
+/// acceleration and jerk limits only.
+pub(crate) fn plan_unconstrained(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError> {
     validate(input)?;
     let n = input.dofs;
     let velocity_interface = input.control_interface == ControlInterface::Velocity;

@@ -101,9 +101,15 @@ impl Generator {
         if self.planned_for.as_ref() != Some(input) {
             let mut planned = *input;
             planned.cycle_s = self.cycle_s;
-            if let Err(e) = plan(&planned, &mut output.trajectory) {
-                self.planned_for = None;
-                return e.into();
+            match plan(&planned, &mut output.trajectory) {
+                Ok(()) => {}
+                // A position limit that cannot be avoided: follow the braking trajectory (the
+                // code below keeps saying so until it is back inside).
+                Err(e) if e.trajectory_usable() => {}
+                Err(e) => {
+                    self.planned_for = None;
+                    return e.into();
+                }
             }
             self.planned_for = Some(*input);
             output.time_s = 0.0;
@@ -128,7 +134,9 @@ impl Generator {
             planned.current_velocity[..n].copy_from_slice(&output.new_velocity[..n]);
             planned.current_acceleration[..n].copy_from_slice(&output.new_acceleration[..n]);
         }
-        if t >= traj.duration_s {
+        if traj.position_limit_recovery_s.is_some_and(|t_in| t < t_in) {
+            ResultCode::PositionLimitUnavoidable
+        } else if t >= traj.duration_s {
             ResultCode::Finished
         } else {
             ResultCode::Working

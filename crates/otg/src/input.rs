@@ -65,6 +65,11 @@ pub struct Input {
     pub min_velocity: Option<[Real; MAX_DOFS]>,
     /// Lower acceleration limit per DoF (< 0); `None` means `-max_acceleration`.
     pub min_acceleration: Option<[Real; MAX_DOFS]>,
+    /// Lower position limit per DoF; `None`: no lower limit. The trajectory stays above it
+    /// at all times (see `position_limits.rs`; position interface only).
+    pub min_position: Option<[Real; MAX_DOFS]>,
+    /// Upper position limit per DoF; `None`: no upper limit.
+    pub max_position: Option<[Real; MAX_DOFS]>,
     /// A disabled DoF keeps its current acceleration and is not synchronized.
     pub enabled: [bool; MAX_DOFS],
     /// Position or velocity targets.
@@ -95,6 +100,8 @@ impl Input {
             max_jerk: [1.0; MAX_DOFS],
             min_velocity: None,
             min_acceleration: None,
+            min_position: None,
+            max_position: None,
             enabled: [true; MAX_DOFS],
             control_interface: ControlInterface::Position,
             synchronization: Synchronization::Time,
@@ -111,6 +118,21 @@ impl Input {
             Some(v) => v[i],
             None => -self.max_velocity[i],
         }
+    }
+
+    /// Position limits `(min, max)` of DoF `i`, infinite where none is given.
+    #[inline]
+    pub fn position_limits(&self, i: usize) -> (Real, Real) {
+        (
+            self.min_position.as_ref().map_or(Real::NEG_INFINITY, |p| p[i]),
+            self.max_position.as_ref().map_or(Real::INFINITY, |p| p[i]),
+        )
+    }
+
+    /// Whether any position limit is given.
+    #[inline]
+    pub fn has_position_limits(&self) -> bool {
+        self.min_position.is_some() || self.max_position.is_some()
     }
 
     /// Lower acceleration limit of DoF `i`.

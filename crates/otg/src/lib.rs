@@ -14,7 +14,8 @@
 //! Nothing panics on any input: failures are [`PlanError`] values.
 //!
 //! How a trajectory is found: `calculator.rs` describes the steps (brake, per-DoF extremal
-//! profiles, blocked durations, synchronization, fixed-duration profiles).
+//! profiles, blocked durations, synchronization, fixed-duration profiles);
+//! `position_limits.rs` how optional position limits are kept.
 
 #![forbid(unsafe_code)]
 // `!(x > 0.0)` is deliberate throughout: unlike `x <= 0.0` it is also true for NaN.
@@ -28,6 +29,7 @@ mod calculator;
 mod dof;
 mod generator;
 mod input;
+mod position_limits;
 mod profile;
 mod shape;
 mod step1;

@@ -25,6 +25,9 @@ pub struct Trajectory {
     pub(crate) duration_s: Real,
     pub(crate) profiles: [Profile; MAX_DOFS],
     pub(crate) independent_min_durations_s: [Real; MAX_DOFS],
+    /// Set when a position limit could not be avoided: the time from which on every DoF is
+    /// inside its position limits for good.
+    pub(crate) position_limit_recovery_s: Option<Real>,
 }
 
 impl Default for Trajectory {
@@ -41,6 +44,7 @@ impl Trajectory {
             duration_s: 0.0,
             profiles: [Profile::start(0.0, 0.0, 0.0); MAX_DOFS],
             independent_min_durations_s: [0.0; MAX_DOFS],
+            position_limit_recovery_s: None,
         }
     }
 
@@ -57,6 +61,13 @@ impl Trajectory {
     /// For each DoF, the shortest duration it could reach its target in on its own [s].
     pub fn independent_min_durations_s(&self) -> &[Real] {
         &self.independent_min_durations_s[..self.dofs]
+    }
+
+    /// `Some(t_s)` when the plan could not avoid crossing a position limit
+    /// ([`crate::PlanError::PositionLimitUnavoidable`]): from `t_s` on every DoF is inside
+    /// its position limits for good. `None` otherwise.
+    pub fn position_limit_recovery_s(&self) -> Option<Real> {
+        self.position_limit_recovery_s
     }
 
     /// The profile of DoF `dof`.

@@ -79,6 +79,41 @@ pub enum InputError {
         /// The value.
         value: Real,
     },
+    /// `min_position[dof]` is above `max_position[dof]`.
+    #[error("min_position[{dof}] = {min} is above max_position[{dof}] = {max}")]
+    PositionLimitOrder {
+        /// DoF index.
+        dof: usize,
+        /// Lower limit.
+        min: Real,
+        /// Upper limit.
+        max: Real,
+    },
+    /// Position limits were given with the velocity interface, which leaves the position free.
+    #[error("{field} needs control_interface = Position (the velocity interface leaves the position free)")]
+    PositionLimitsNeedPositionInterface {
+        /// `min_position` or `max_position`.
+        field: &'static str,
+    },
+    /// The target state lies inside the position limits but moves so fast towards one that
+    /// no trajectory can arrive in it, or leave it, without crossing that limit (braking as
+    /// hard as the jerk and acceleration limits allow, before or after, goes past `limit`).
+    #[error(
+        "target state of DoF {dof} (position {position}, velocity {velocity}, acceleration \
+         {acceleration}) cannot be reached or left without crossing the position limit {limit}"
+    )]
+    TargetPositionLimitUnreachable {
+        /// DoF index.
+        dof: usize,
+        /// Target position.
+        position: Real,
+        /// Target velocity.
+        velocity: Real,
+        /// Target acceleration.
+        acceleration: Real,
+        /// The limit that would be crossed.
+        limit: Real,
+    },
 }
 
 /// Why [`crate::plan`] did not produce a trajectory.
@@ -116,6 +151,40 @@ pub enum PlanError {
         /// DoF index.
         dof: usize,
     },
+    /// DoF `dof` is outside its position limit, or moves towards it too fast to stop inside.
+    /// **The trajectory is still filled and usable** ([`PlanError::trajectory_usable`]): it
+    /// brakes as hard as the jerk and acceleration limits allow, comes back inside and goes
+    /// to the target; [`crate::Trajectory::position_limit_recovery_s`] says when it is back
+    /// inside for good.
+    #[error(
+        "DoF {dof} cannot avoid crossing its position limit {limit}: the hardest brake reaches {reach}; \
+         the trajectory brakes, returns inside and goes to the target"
+    )]
+    PositionLimitUnavoidable {
+        /// DoF index.
+        dof: usize,
+        /// The limit crossed.
+        limit: Real,
+        /// The farthest position the hardest brake reaches (or the current position, if
+        /// already outside).
+        reach: Real,
+    },
+    /// No trajectory inside the position limits was found for DoF `dof` (the construction of
+    /// `position_limits.rs` does not cover every feasible problem, for example very tight
+    /// limits on both sides of a fast state).
+    #[error("no trajectory within the position limits found for DoF {dof}")]
+    PositionLimits {
+        /// DoF index.
+        dof: usize,
+    },
+}
+
+impl PlanError {
+    /// Whether the trajectory passed to [`crate::plan`] holds a usable result despite the
+    /// error (only [`PlanError::PositionLimitUnavoidable`]).
+    pub fn trajectory_usable(&self) -> bool {
+        matches!(self, PlanError::PositionLimitUnavoidable { .. })
+    }
 }
 
 impl From<InputError> for PlanError {
@@ -136,12 +205,18 @@ pub enum ResultCode {
     InvalidInput = -100,
     /// Duration over the supported maximum.
     Duration = -101,
+    /// A position limit cannot be avoided (moving too fast towards it, or already outside):
+    /// the output still follows a trajectory that brakes as hard as possible, returns inside
+    /// and goes to the target; the code is reported until it is back inside for good.
+    PositionLimitUnavoidable = -102,
     /// Zero limits conflict.
     ZeroLimits = -104,
     /// No time-optimal profile for some DoF.
     ExtremalProfile = -110,
     /// Synchronization failed.
     Synchronization = -111,
+    /// No trajectory within the position limits was found.
+    PositionLimits = -112,
 }
 
 impl From<PlanError> for ResultCode {
@@ -152,6 +227,8 @@ impl From<PlanError> for ResultCode {
             PlanError::ExtremalProfile { .. } => ResultCode::ExtremalProfile,
             PlanError::Synchronization { .. } => ResultCode::Synchronization,
             PlanError::ZeroLimits { .. } => ResultCode::ZeroLimits,
+            PlanError::PositionLimitUnavoidable { .. } => ResultCode::PositionLimitUnavoidable,
+            PlanError::PositionLimits { .. } => ResultCode::PositionLimits,
         }
     }
 }
@@ -166,7 +243,9 @@ fn finite(field: &'static str, values: &[Real]) -> Result<(), InputError> {
 }
 
 /// Check a problem. Current states outside the limits are allowed (the planner brakes first);
-/// targets must be inside them.
+/// targets must be inside them. A current position outside the position limits is allowed
+/// too (the plan then reports [`PlanError::PositionLimitUnavoidable`] and comes back inside):
+/// the online loop must be able to replan after an unavoidable crossing.
 pub fn validate(input: &Input) -> Result<(), InputError> {
     let n = input.dofs;
     if n == 0 || n > MAX_DOFS {
@@ -189,6 +268,14 @@ pub fn validate(input: &Input) -> Result<(), InputError> {
     }
     if let Some(a) = &input.min_acceleration {
         finite("min_acceleration", &a[..n])?;
+    }
+    for (field, limits) in [("min_position", &input.min_position), ("max_position", &input.max_position)] {
+        if let Some(p) = limits {
+            if !position {
+                return Err(InputError::PositionLimitsNeedPositionInterface { field });
+            }
+            finite(field, &p[..n])?;
+        }
     }
     for dof in 0..n {
         if !input.enabled[dof] {
@@ -233,6 +320,9 @@ pub fn validate(input: &Input) -> Result<(), InputError> {
             let over_down = af > 0.0 && vf - af * af / (2.0 * jmax) < vmin - slack;
             if over_up || over_down {
                 return Err(InputError::TargetAccelerationUnreachable { dof, value: af, velocity: vf });
+            }
+            if input.has_position_limits() {
+                crate::position_limits::validate_dof(input, dof)?;
             }
         }
     }

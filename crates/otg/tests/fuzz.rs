@@ -88,6 +88,14 @@ fn build(
     if asymmetric {
         input.min_velocity = Some(f[9]);
         input.min_acceleration = Some(f[10]);
+        // Position limits around the target, from the same arbitrary floats.
+        let (mut lo, mut hi) = ([0.0; MAX_DOFS], [0.0; MAX_DOFS]);
+        for i in 0..MAX_DOFS {
+            lo[i] = f[3][i] - f[9][i].abs();
+            hi[i] = f[3][i] + f[10][i].abs();
+        }
+        input.min_position = Some(lo);
+        input.max_position = Some(hi);
     }
     input.enabled = enabled;
     (input.control_interface, input.synchronization, input.duration_discretization) = opts;
@@ -103,7 +111,7 @@ fn exercise(input: &Input) {
     if valid.is_err() {
         assert!(planned.is_err(), "plan accepted an input that validate rejects: {input:?}");
     }
-    if planned.is_ok() {
+    if planned.is_ok() || planned.is_err_and(|e| e.trajectory_usable()) {
         let d = trajectory.duration_s();
         assert!(d.is_finite() && d >= 0.0, "duration {d} for {input:?}");
         let mut s = [[0.0; MAX_DOFS]; 4];

@@ -10,7 +10,7 @@
 mod common;
 
 use common::{full_state, Rng};
-use lissom_otg::{plan, validate, Generator, Output, ResultCode, Trajectory};
+use lissom_otg::{plan, validate, Generator, Output, ResultCode, Trajectory, MAX_DOFS};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -79,7 +79,25 @@ fn the_counter_sees_allocations() {
 #[test]
 fn update_never_allocates() {
     let mut rng = Rng::new(7);
-    let problems: Vec<_> = (0..12).map(|k| full_state(&mut rng, 7, k % 3 == 0)).collect();
+    let mut problems: Vec<_> = (0..12).map(|k| full_state(&mut rng, 7, k % 3 == 0)).collect();
+    // Position limits: loose on every DoF, and on DoF 0 close ahead of a fast start (an
+    // unavoidable crossing) or just past the target (active limits).
+    for (k, problem) in problems.iter_mut().enumerate().filter(|(k, _)| k % 2 == 1) {
+        let (mut lo, mut hi) = ([-1e3; MAX_DOFS], [1e3; MAX_DOFS]);
+        problem.target_velocity[0] = 0.0;
+        problem.target_acceleration[0] = 0.0;
+        if k % 4 == 1 {
+            problem.current_velocity[0] = problem.max_velocity[0] * 0.9;
+            problem.current_acceleration[0] = 0.0;
+            hi[0] = problem.current_position[0] + 1e-3;
+            problem.target_position[0] = problem.current_position[0] - 1.0;
+        } else {
+            hi[0] = problem.current_position[0].max(problem.target_position[0]) + 0.01;
+            lo[0] = problem.current_position[0].min(problem.target_position[0]) - 0.01;
+        }
+        problem.min_position = Some(lo);
+        problem.max_position = Some(hi);
+    }
     let mut generator = Generator::new(7, 0.01).expect("valid generator");
     let mut output = Output::default();
     let mut trajectory = Trajectory::new();
@@ -115,4 +133,5 @@ fn update_never_allocates() {
     assert_eq!(n, 0, "update allocated {n} times");
     assert!(codes.contains(&ResultCode::Working));
     assert!(codes.contains(&ResultCode::InvalidInput));
+    assert!(codes.contains(&ResultCode::PositionLimitUnavoidable));
 }

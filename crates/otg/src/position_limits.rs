@@ -1,0 +1,742 @@
+//! Position limits: every DoF stays inside `[min_position, max_position]` at all times.
+//!
+//! [`crate::plan`] first plans without position limits. When every DoF's trajectory already
+//! stays inside its limits (checked with the profile's exact position extrema, not samples),
+//! that plan is the answer, unchanged to the bit: position limits cost nothing where they
+//! are not active. Otherwise [`enforce`] replaces the profiles that leave their limits.
+//!
+//! **The construction through a rest state.** For a fixed duration `T` the jerk controls
+//! that reach the target and keep the position inside form a convex set (the dynamics are
+//! linear in the jerk and every limit is convex), but its extreme points are no longer the
+//! closed-form shapes of `step1.rs`. Instead, a DoF that leaves its limits gets a profile in
+//! three phases: (A) the time-optimal motion to rest at an intermediate position `p_s`,
+//! (dwell) rest at `p_s`, (B) the time-optimal motion from rest at `p_s` to the target. Both
+//! phases come from the existing per-DoF machinery (`block.rs`, `step2.rs`) and are checked
+//! against the limits with their exact extrema; `p_s` is chosen inside the limits to
+//! minimize `t_A + t_B` (a 9-point grid over the positions where the optimum can lie, the
+//! limits and the natural stopping points of either phase, then a golden-section refinement
+//! around the best valid point). The dwell makes the DoF's feasible durations a half-line
+//! `[t_A + t_B, inf)`, so synchronizing it with other DoFs is trivial.
+//!
+//! **Synchronization.** Starting from the unconstrained synchronized duration `T*` (a lower
+//! bound: the position limits only remove trajectories), each round replans the
+//! unconstrained problem with `minimum_duration_s = T` and keeps, per synchronized DoF, the
+//! unconstrained profile if it stays inside, else the rest-state construction if its
+//! minimum fits in `T`. When some DoF fits neither, `T` moves up: twice to a probe between
+//! `T` and the smallest duration at which every failing DoF's construction fits (longer
+//! unconstrained profiles may stay inside again), then to that duration. DoFs that are not
+//! synchronized get their own shortest duration the same way.
+//!
+//! **How close to optimal.** The result is the exact optimum when the unconstrained one
+//! stays inside. Otherwise it is an upper bound on the shortest duration: the optimum
+//! touches the limit with zero velocity but generally nonzero acceleration, where this
+//! construction comes to rest; and between `T*` and the construction's minimum only two
+//! probes are tried. `bench/runs/2026-12-14-otg-position-limits/summary.md` reports the
+//! ratio to the unconstrained optimum from Ruckig on random problems.
+//!
+//! **Unavoidable crossings.** The hardest brake (acceleration driven to its limit at full
+//! jerk and held until the velocity is zero) has, at every instant, the smallest velocity and
+//! position of any admissible motion, so if it passes a limit every trajectory does. Such a
+//! DoF (or one already outside) gets that brake as the start of phase A, then comes to rest
+//! inside and goes on as above; [`crate::plan`] fills the trajectory and returns
+//! [`PlanError::PositionLimitUnavoidable`].
+//!
+//! **Targets.** A target inside the limits can still be unreachable: arriving at it (time
+//! reversed, the hardest brake again) or leaving it may have to cross a limit. `validate`
+//! rejects such targets ([`InputError::TargetPositionLimitUnreachable`]).
+
+use crate::block::analyze_until;
+use crate::brake::position_brake;
+use crate::calculator::plan_unconstrained;
+use crate::dof::DofProblem;
+use crate::input::{DurationDiscretization, Input, Synchronization, MAX_DOFS};
+use crate::profile::{Profile, MAX_SEGMENTS};
+use crate::shape::Shape;
+use crate::step2::shape_at;
+use crate::trajectory::Trajectory;
+use crate::validate::{InputError, PlanError};
+use crate::velocity::{append_velocity_change, Limits};
+use lissom_math::Real;
+
+/// Pieces in one phase: brake and hardest stop (up to 9) plus a time-optimal profile.
+const PHASE_CAP: usize = 24;
+type Phase = Shape<PHASE_CAP>;
+
+/// Grid points over the range of intermediate positions.
+const GRID: usize = 9;
+/// Golden-section steps refining the best grid point (the bracket shrinks to 0.618^n).
+const REFINE: usize = 16;
+/// Rounds of the synchronization search.
+const ROUNDS: usize = 4 * MAX_DOFS + 8;
+/// Probes between a failing duration and the duration at which every construction fits.
+const PROBES: [Real; 2] = [0.25, 0.5];
+
+/// Round-off allowed against a position limit of a DoF moving between `p0` and `pf`.
+#[inline]
+fn position_tol(p0: Real, pf: Real) -> Real {
+    1e-12 * (1.0 + p0.abs().max(pf.abs()))
+}
+
+fn limits_of(input: &Input, i: usize) -> Limits {
+    Limits {
+        vmax: input.max_velocity[i],
+        vmin: input.vmin(i),
+        amax: input.max_acceleration[i],
+        amin: input.amin(i),
+        jerk: input.max_jerk[i],
+    }
+}
+
+/// The hardest brake against upward motion from `(v0, a0)`: the acceleration driven at full
+/// jerk to `amin` (down, or up when it is below) and held until the velocity is zero. At
+/// every instant no admissible motion has a smaller acceleration, hence none has a smaller
+/// velocity or position: no motion turns back lower. `None` when the state never moves
+/// upward under it.
+fn hardest_stop_up(v0: Real, a0: Real, amin: Real, j: Real) -> Option<Shape> {
+    let v_top = if a0 > 0.0 { v0 + a0 * a0 / (2.0 * j) } else { v0 };
+    if !(v_top > 0.0) {
+        return None;
+    }
+    let mut s = Shape::new();
+    let (mut v, mut a) = (v0, a0);
+    if a > amin {
+        let t_ramp = (a - amin) / j;
+        // v + a t - j t^2 / 2 = 0, the later root (where an upward excursion ends).
+        let t_zero = (a + (a * a + 2.0 * j * v).max(0.0).sqrt()) / j;
+        if t_zero <= t_ramp {
+            s.push(t_zero, -j);
+            return Some(s);
+        }
+        s.push(t_ramp, -j);
+        v += t_ramp * (a - j * t_ramp / 2.0);
+        a = amin;
+    } else if a < amin {
+        // Decelerating harder than the limit allows: ease back to it at full jerk.
+        let t_ramp = (amin - a) / j;
+        let disc = a * a - 2.0 * j * v;
+        if disc >= 0.0 {
+            let t_zero = (-a - disc.sqrt()) / j;
+            if t_zero <= t_ramp {
+                s.push(t_zero.max(0.0), j);
+                return Some(s);
+            }
+        }
+        s.push(t_ramp, j);
+        v += t_ramp * (a + j * t_ramp / 2.0);
+        a = amin;
+    }
+    if v > 0.0 && a < 0.0 {
+        s.push(v / -a, 0.0);
+    }
+    Some(s)
+}
+
+/// The hardest brake against the motion towards `+1` (up) or `-1` (down), as pieces from
+/// `(v, a)`, with the displacement at which it stops.
+fn hardest_stop(v: Real, a: Real, lim: &Limits, dir: Real) -> Option<(Shape, Real)> {
+    let s = if dir > 0.0 {
+        hardest_stop_up(v, a, lim.amin, lim.jerk)?
+    } else {
+        hardest_stop_up(-v, -a, -lim.amax, lim.jerk)?.scaled(-1.0)
+    };
+    let p = s.run(v, a).p;
+    Some((s, p))
+}
+
+/// `validate`'s position-limit rules for one enabled DoF of a position-interface problem:
+/// ordered limits, the target inside them, and a target that can be reached and left.
+pub(crate) fn validate_dof(input: &Input, dof: usize) -> Result<(), InputError> {
+    let (lo, hi) = input.position_limits(dof);
+    if lo > hi {
+        return Err(InputError::PositionLimitOrder { dof, min: lo, max: hi });
+    }
+    let pf = input.target_position[dof];
+    if !(lo..=hi).contains(&pf) {
+        let (field, value, min, max) = ("target_position", pf, lo, hi);
+        return Err(InputError::TargetOutsideLimits { field, dof, value, min, max });
+    }
+    let (vf, af) = (input.target_velocity[dof], input.target_acceleration[dof]);
+    let lim = limits_of(input, dof);
+    let tol = position_tol(pf, pf);
+    // Leaving: the hardest brake after the end. Arriving: time reversed, velocity negated
+    // and the acceleration limits unchanged, the hardest brake before the end.
+    for (v, a) in [(vf, af), (-vf, af)] {
+        for (dir, limit) in [(1.0, hi), (-1.0, lo)] {
+            if let Some((_, p)) = hardest_stop(v, a, &lim, dir) {
+                if dir * (pf + p - limit) > tol {
+                    let (position, velocity, acceleration) = (pf, vf, af);
+                    return Err(InputError::TargetPositionLimitUnreachable {
+                        dof,
+                        position,
+                        velocity,
+                        acceleration,
+                        limit,
+                    });
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A DoF that cannot stay inside: the limit, how far the hardest brake reaches, and the
+/// brake itself (empty when the DoF is outside and not moving further out).
+#[derive(Clone, Copy)]
+struct Crossing {
+    limit: Real,
+    reach: Real,
+    brake: Shape,
+}
+
+fn unavoidable(input: &Input, i: usize) -> Option<Crossing> {
+    let (p0, v0, a0) = (input.current_position[i], input.current_velocity[i], input.current_acceleration[i]);
+    let (lo, hi) = input.position_limits(i);
+    let lim = limits_of(input, i);
+    let tol = position_tol(p0, input.target_position[i]);
+    for (dir, limit) in [(1.0, hi), (-1.0, lo)] {
+        let stop = hardest_stop(v0, a0, &lim, dir);
+        let stop_at = stop.map_or(p0, |(_, p)| p0 + p);
+        let reach = if dir > 0.0 { stop_at.max(p0) } else { stop_at.min(p0) };
+        if dir * (reach - limit) > tol {
+            return Some(Crossing { limit, reach, brake: stop.map_or(Shape::new(), |(s, _)| s) });
+        }
+    }
+    None
+}
+
+/// Whether profile `prof` stays within `[lo, hi]` (round-off allowed).
+fn within(prof: &Profile, lo: Real, hi: Real, tol: Real) -> bool {
+    let (min, _, max, _) = prof.position_extrema();
+    min >= lo - tol && max <= hi + tol
+}
+
+fn profile_of<const N: usize>(p: Real, v: Real, a: Real, s: &Shape<N>) -> Option<Profile> {
+    let mut prof = Profile::start(p, v, a);
+    s.pieces().all(|(t, j)| prof.push(t, j)).then_some(prof)
+}
+
+/// One DoF's rest-state construction: phase A (brake, then to rest), phase B (rest to
+/// target), and its shortest duration (the dwell in between is free).
+#[derive(Clone, Copy)]
+struct Via {
+    a: Phase,
+    b: Phase,
+    min_s: Real,
+}
+
+/// A way to begin phase A: nothing, or the hardest brake; and the state after it.
+#[derive(Clone, Copy)]
+struct Lead {
+    brake: Shape,
+    end: (Real, Real, Real),
+}
+
+/// What the search for a DoF's construction needs.
+struct ViaProblem {
+    lim: Limits,
+    /// Where phase A starts.
+    start: (Real, Real, Real),
+    /// Phase A begins with one of these, then goes to rest time-optimally. The time-optimal
+    /// motion to rest reaches farther than the hardest brake (it must also bring the
+    /// acceleration to zero), so a DoF with a limit close ahead needs the brake first; a
+    /// crossing DoF has only that one.
+    leads: [Option<Lead>; 2],
+    target: (Real, Real, Real),
+    /// Range phase A must keep (wider than the limits on the side a crossing DoF crosses).
+    a_range: (Real, Real),
+    limits: (Real, Real),
+    tol: Real,
+    scale: Real,
+}
+
+impl ViaProblem {
+    fn new(input: &Input, i: usize, crossing: Option<&Crossing>) -> Self {
+        let start = (input.current_position[i], input.current_velocity[i], input.current_acceleration[i]);
+        let target = (input.target_position[i], input.target_velocity[i], input.target_acceleration[i]);
+        let lim = limits_of(input, i);
+        let (lo, hi) = input.position_limits(i);
+        let tol = position_tol(start.0, target.0);
+        let lead = |brake: Shape| {
+            let r = brake.run(start.1, start.2);
+            Lead { brake, end: (start.0 + r.p, r.v, r.a) }
+        };
+        let (leads, a_range) = match crossing {
+            Some(c) => ([Some(lead(c.brake)), None], (lo.min(c.reach), hi.max(c.reach))),
+            None => {
+                let dir = if start.1 != 0.0 { start.1 } else { start.2 };
+                let brake =
+                    if dir != 0.0 { hardest_stop(start.1, start.2, &lim, dir).map(|b| b.0) } else { None };
+                ([Some(lead(Shape::new())), brake.map(lead)], (lo, hi))
+            }
+        };
+        let scale = start.0.abs() + target.0.abs();
+        Self { lim, start, leads, target, a_range, limits: (lo, hi), tol, scale }
+    }
+
+    /// Time-optimal from `(v, a)` to rest `pd` further, braking into the limits first.
+    fn to_rest(&self, v: Real, a: Real, pd: Real) -> Option<Phase> {
+        let brake = position_brake(v, a, &self.lim);
+        let after = brake.run(v, a);
+        let p = DofProblem::new(after.v, after.a, 0.0, 0.0, pd - after.p, self.lim, false)
+            .with_goal_scale(self.scale + pd.abs());
+        let f = analyze_until(&p, true)?;
+        let main = shape_at(&p, f.t_min)?;
+        let mut out = Phase::new();
+        (out.extend(&brake) && out.extend(&main)).then_some(out)
+    }
+
+    /// Time-optimal from rest to the target, `pd` away.
+    fn rest_to_target(&self, pd: Real) -> Option<Phase> {
+        let (_, vf, af) = self.target;
+        let p = DofProblem::new(0.0, 0.0, vf, af, pd, self.lim, false).with_goal_scale(self.scale + pd.abs());
+        let f = analyze_until(&p, true)?;
+        let main = shape_at(&p, f.t_min)?;
+        let mut out = Phase::new();
+        out.extend(&main).then_some(out)
+    }
+
+    /// The construction through rest at `p_s`, if both phases keep their ranges.
+    fn through(&self, p_s: Real) -> Option<Via> {
+        let b = self.rest_to_target(self.target.0 - p_s)?;
+        let (lo, hi) = self.limits;
+        if !within(&profile_of(p_s, 0.0, 0.0, &b)?, lo, hi, self.tol) {
+            return None;
+        }
+        let (p0, v0, a0) = self.start;
+        let mut best: Option<Via> = None;
+        for lead in self.leads.iter().flatten() {
+            let (p1, v1, a1) = lead.end;
+            let Some(rest) = self.to_rest(v1, a1, p_s - p1) else { continue };
+            let mut a = Phase::new();
+            // Both phases and the dwell must fit one profile.
+            if !(a.extend(&lead.brake) && a.extend(&rest))
+                || a.pieces().count() + b.pieces().count() + 1 > MAX_SEGMENTS
+            {
+                continue;
+            }
+            let fits = profile_of(p0, v0, a0, &a)
+                .is_some_and(|prof| within(&prof, self.a_range.0, self.a_range.1, self.tol));
+            let min_s = a.duration() + b.duration();
+            if fits && best.as_ref().is_none_or(|v| min_s < v.min_s) {
+                best = Some(Via { a, b, min_s });
+            }
+        }
+        best
+    }
+
+    /// Where each phase would like the rest state: phase A's natural stop, phase B's natural
+    /// start (the target's velocity and acceleration brought to rest, position free).
+    fn natural_rest(&self) -> (Real, Real) {
+        let (p1, v1, a1) = self.leads.iter().flatten().next().map_or(self.start, |l| l.end);
+        let brake = position_brake(v1, a1, &self.lim);
+        let after = brake.run(v1, a1);
+        let mut stop = Shape::new();
+        let stop_at = if append_velocity_change(&mut stop, after.v, after.a, 0.0, 0.0, &self.lim) {
+            p1 + after.p + stop.run(after.v, after.a).p
+        } else {
+            p1
+        };
+        let (pf, vf, af) = self.target;
+        let mut go = Shape::new();
+        let go_from = if append_velocity_change(&mut go, 0.0, 0.0, vf, af, &self.lim) {
+            pf - go.run(0.0, 0.0).p
+        } else {
+            pf
+        };
+        (stop_at, go_from)
+    }
+
+    /// The best construction over intermediate positions inside the limits.
+    fn best(&self) -> Option<Via> {
+        // Rest states a few goal tolerances inside the limits, so that the round-off with
+        // which a phase hits its goal does not carry it past them.
+        let margin = 4.0 * self.tol;
+        let (lo, hi) = self.limits;
+        let (lo, hi) = if hi - lo > 4.0 * margin { (lo + margin, hi - margin) } else { (lo, hi) };
+        let clamp = |p: Real| if p.is_finite() { p.clamp(lo, hi) } else { self.target.0 };
+        let (stop_at, go_from) = self.natural_rest();
+        let lead_end = self.leads.iter().flatten().last().map_or(self.start.0, |l| l.end.0);
+        let points = [clamp(stop_at), clamp(go_from), self.target.0, clamp(self.start.0), clamp(lead_end)];
+        let r_lo = points.iter().copied().fold(Real::INFINITY, Real::min);
+        let r_hi = points.iter().copied().fold(Real::NEG_INFINITY, Real::max);
+        let mut cand = [0.0; GRID + 9];
+        let mut m = 0;
+        for k in 0..GRID {
+            cand[m] = r_lo + (r_hi - r_lo) * k as Real / (GRID - 1) as Real;
+            m += 1;
+        }
+        for p in points {
+            cand[m] = p;
+            m += 1;
+        }
+        // The limits and halfway to them: the best rest state can lie beyond the natural
+        // range when the phases only stay inside from there.
+        for (edge, inner) in [(lo, r_lo), (hi, r_hi)] {
+            if edge.is_finite() {
+                cand[m] = edge;
+                cand[m + 1] = 0.5 * (edge + inner);
+                m += 2;
+            }
+        }
+        let cand = &mut cand[..m];
+        cand.sort_unstable_by(Real::total_cmp);
+        let cost = |p: Real| self.through(p).map_or(Real::INFINITY, |v| v.min_s);
+        let mut best_k = None;
+        let mut best_cost = Real::INFINITY;
+        for (k, &p) in cand.iter().enumerate() {
+            let c = cost(p);
+            if c < best_cost {
+                best_cost = c;
+                best_k = Some(k);
+            }
+        }
+        let k = best_k?;
+        let mut best_p = cand[k];
+        // Golden section on the bracket around the best grid point, keeping the best seen.
+        let (mut a, mut b) = (cand[k.saturating_sub(1)], cand[(k + 1).min(m - 1)]);
+        const G: Real = 0.618_033_988_749_894_8;
+        let (mut x1, mut x2) = (b - G * (b - a), a + G * (b - a));
+        let (mut f1, mut f2) = (cost(x1), cost(x2));
+        for _ in 0..REFINE {
+            for (x, f) in [(x1, f1), (x2, f2)] {
+                if f < best_cost {
+                    best_cost = f;
+                    best_p = x;
+                }
+            }
+            if f1 <= f2 {
+                b = x2;
+                x2 = x1;
+                f2 = f1;
+                x1 = b - G * (b - a);
+                f1 = cost(x1);
+            } else {
+                a = x1;
+                x1 = x2;
+                f1 = f2;
+                x2 = a + G * (b - a);
+                f2 = cost(x2);
+            }
+        }
+        for (x, f) in [(x1, f1), (x2, f2)] {
+            if f < best_cost {
+                best_cost = f;
+                best_p = x;
+            }
+        }
+        self.through(best_p)
+    }
+}
+
+/// The profile of a construction lasting `t_s` (at least its minimum; the rest dwells).
+fn via_profile(start: (Real, Real, Real), via: &Via, t_s: Real) -> Option<Profile> {
+    let (p, v, a) = start;
+    let mut prof = Profile::start(p, v, a);
+    let dwell = (t_s - via.min_s).max(0.0);
+    let ok = via.a.pieces().all(|(t, j)| prof.push(t, j))
+        && prof.push(dwell, 0.0)
+        && via.b.pieces().all(|(t, j)| prof.push(t, j));
+    ok.then_some(prof)
+}
+
+/// The time from which on `prof` stays inside `limits`: the last return through a limit,
+/// found by bisection in the last segment that is outside somewhere.
+fn back_inside_s(prof: &Profile, limits: (Real, Real), tol: Real) -> Real {
+    let (lo, hi) = limits;
+    let outside = |p: Real| p > hi + tol || p < lo - tol;
+    let mut t_end = prof.duration();
+    for k in (0..prof.len()).rev() {
+        let (dt, _) = prof.segment(k);
+        let t0 = t_end - dt;
+        // A segment is outside somewhere iff its start, end or interior extremum is.
+        let mut seg = Profile::start(prof.knot(k).0, prof.knot(k).1, prof.knot(k).2);
+        seg.push(dt, prof.segment(k).1);
+        let (min, t_min, max, t_max) = seg.position_extrema();
+        let t_out = if max > hi + tol {
+            Some(t_max)
+        } else if min < lo - tol {
+            Some(t_min)
+        } else {
+            None
+        };
+        if let Some(t_out) = t_out {
+            // Outside at t0 + t_out, inside at the end of the segment (or later segments
+            // would have been found first): bisect for the boundary.
+            let (mut a, mut b) = (t0 + t_out, t_end);
+            for _ in 0..60 {
+                let m = 0.5 * (a + b);
+                if outside(prof.at(m).0) {
+                    a = m;
+                } else {
+                    b = m;
+                }
+            }
+            return b;
+        }
+        t_end = t0;
+    }
+    0.0
+}
+
+/// The hardest brake, then straight to the target (no rest): for a DoF whose limit is close
+/// ahead, when the target lies behind the point where the brake turns it round. Feasible
+/// durations are checked one at a time (they need not form a half-line).
+#[derive(Clone, Copy)]
+struct Direct {
+    pre: Phase,
+    pre_s: Real,
+    problem: DofProblem,
+    t_min: Real,
+}
+
+impl Direct {
+    fn new(input: &Input, i: usize) -> Option<Self> {
+        let (p0, v0, a0) =
+            (input.current_position[i], input.current_velocity[i], input.current_acceleration[i]);
+        let dir = if v0 != 0.0 { v0 } else { a0 };
+        if dir == 0.0 {
+            return None;
+        }
+        let lim = limits_of(input, i);
+        let (stop, _) = hardest_stop(v0, a0, &lim, dir)?;
+        let r = stop.run(v0, a0);
+        let brake = position_brake(r.v, r.a, &lim);
+        let after = brake.run(r.v, r.a);
+        let mut pre = Phase::new();
+        if !(pre.extend(&stop) && pre.extend(&brake)) {
+            return None;
+        }
+        let (pf, vf, af) = (input.target_position[i], input.target_velocity[i], input.target_acceleration[i]);
+        let problem = DofProblem::new(after.v, after.a, vf, af, pf - (p0 + r.p + after.p), lim, false)
+            .with_goal_scale(p0.abs() + pf.abs());
+        let t_min = analyze_until(&problem, true)?.t_min;
+        Some(Self { pre, pre_s: pre.duration(), problem, t_min })
+    }
+
+    /// The profile of total duration `t_s`, if one exists and stays inside.
+    fn at(&self, start: (Real, Real, Real), t_s: Real, d: &DofState) -> Option<Profile> {
+        let t_main = (t_s - self.pre_s).max(self.t_min);
+        if t_main > t_s - self.pre_s + 1e-12 * (1.0 + t_s) {
+            return None;
+        }
+        let main = shape_at(&self.problem, t_main)?;
+        let mut prof = Profile::start(start.0, start.1, start.2);
+        let ok =
+            self.pre.pieces().all(|(t, j)| prof.push(t, j)) && main.pieces().all(|(t, j)| prof.push(t, j));
+        (ok && within(&prof, d.limits.0, d.limits.1, d.tol)).then_some(prof)
+    }
+}
+
+/// Per-DoF state of [`enforce`].
+#[derive(Clone, Copy)]
+struct DofState {
+    crossing: Option<Crossing>,
+    /// `None`: not computed yet; `Some(None)`: no construction found.
+    via: Option<Option<Via>>,
+    direct: Option<Option<Direct>>,
+    tol: Real,
+    limits: (Real, Real),
+}
+
+impl DofState {
+    fn via(&mut self, input: &Input, i: usize) -> Option<Via> {
+        let crossing = self.crossing;
+        *self.via.get_or_insert_with(|| ViaProblem::new(input, i, crossing.as_ref()).best())
+    }
+
+    fn direct(&mut self, input: &Input, i: usize) -> Option<Direct> {
+        if self.crossing.is_some() {
+            return None;
+        }
+        *self.direct.get_or_insert_with(|| Direct::new(input, i))
+    }
+
+    /// The hardest brake and straight to the target, lasting `t_s`, if it stays inside.
+    fn direct_at(&mut self, input: &Input, i: usize, t_s: Real) -> Option<Profile> {
+        let direct = self.direct(input, i)?;
+        let start = (input.current_position[i], input.current_velocity[i], input.current_acceleration[i]);
+        direct.at(start, t_s, self)
+    }
+
+    /// The shortest duration at which the direct profile stays inside (infinite if not
+    /// at its own minimum).
+    fn direct_min(&mut self, input: &Input, i: usize) -> Real {
+        match self.direct(input, i) {
+            Some(d) if self.direct_at(input, i, d.pre_s + d.t_min).is_some() => d.pre_s + d.t_min,
+            _ => Real::INFINITY,
+        }
+    }
+
+    /// The unconstrained profile may be kept: no unavoidable crossing and inside.
+    fn keeps(&self, prof: &Profile) -> bool {
+        self.crossing.is_none() && within(prof, self.limits.0, self.limits.1, self.tol)
+    }
+}
+
+/// Make the unconstrained plan in `trajectory` keep the position limits of `input` (see the
+/// module documentation). Leaves it untouched when it already does.
+pub(crate) fn enforce(input: &Input, trajectory: &mut Trajectory) -> Result<(), PlanError> {
+    let n = input.dofs;
+    let mut dofs: [Option<DofState>; MAX_DOFS] = [None; MAX_DOFS];
+    let mut all_inside = true;
+    for i in 0..n {
+        if !input.enabled[i] {
+            continue;
+        }
+        let d = DofState {
+            crossing: unavoidable(input, i),
+            via: None,
+            direct: None,
+            tol: position_tol(input.current_position[i], input.target_position[i]),
+            limits: input.position_limits(i),
+        };
+        all_inside &= d.keeps(&trajectory.profiles[i]);
+        dofs[i] = Some(d);
+    }
+    if all_inside {
+        return Ok(());
+    }
+    let start =
+        |i: usize| (input.current_position[i], input.current_velocity[i], input.current_acceleration[i]);
+    let minimum = input.minimum_duration_s.unwrap_or(0.0);
+    let round = |t: Real| match input.duration_discretization {
+        DurationDiscretization::Continuous => t,
+        DurationDiscretization::Discrete => {
+            let c = input.cycle_s;
+            (t / c - 1e-9).ceil().max(0.0) * c
+        }
+    };
+    let synchronized = |i: usize| match input.synchronization {
+        Synchronization::None => false,
+        Synchronization::TimeIfNecessary => {
+            !(input.target_velocity[i] == 0.0 && input.target_acceleration[i] == 0.0)
+        }
+        Synchronization::Time | Synchronization::Phase => true,
+    };
+    let unconstrained = *trajectory;
+    let mut result = unconstrained;
+
+    // DoFs on their own: their unconstrained profile, or the construction at its minimum.
+    for i in 0..n {
+        let Some(d) = &mut dofs[i] else { continue };
+        if synchronized(i) || d.keeps(&unconstrained.profiles[i]) {
+            continue;
+        }
+        let t_direct = round(d.direct_min(input, i).max(minimum));
+        let via = d.via(input, i);
+        let t_via = via.map_or(Real::INFINITY, |v| round(v.min_s.max(minimum)));
+        let direct = if t_direct <= t_via { d.direct_at(input, i, t_direct) } else { None };
+        result.profiles[i] = match (direct, via) {
+            (Some(prof), _) => Some(prof),
+            (None, Some(via)) => via_profile(start(i), &via, t_via),
+            (None, None) => None,
+        }
+        .ok_or(PlanError::PositionLimits { dof: i })?;
+    }
+
+    // The synchronized DoFs: the shortest common duration found by the rounds.
+    let any_sync = (0..n).any(|i| dofs[i].is_some() && synchronized(i));
+    if any_sync {
+        let t_star = (0..n)
+            .filter(|&i| dofs[i].is_some() && synchronized(i))
+            .map(|i| unconstrained.profiles[i].duration())
+            .fold(0.0, Real::max);
+        let mut candidate = unconstrained;
+        let mut usable = true;
+        let mut t = t_star;
+        let mut probes = 0;
+        let mut done = false;
+        for round_k in 0..ROUNDS {
+            if round_k > 0 {
+                let mut probe = *input;
+                probe.min_position = None;
+                probe.max_position = None;
+                probe.minimum_duration_s = Some(t.max(minimum));
+                usable = plan_unconstrained(&probe, &mut candidate).is_ok();
+            }
+            let t_now = if usable {
+                (0..n)
+                    .filter(|&i| dofs[i].is_some() && synchronized(i))
+                    .map(|i| candidate.profiles[i].duration())
+                    .fold(t, Real::max)
+            } else {
+                t
+            };
+            let fits = |min_s: Real| min_s <= t_now * (1.0 + 1e-12) + 1e-12;
+            let mut t_need = t_now;
+            let mut failing = None;
+            for i in 0..n {
+                let Some(d) = &mut dofs[i] else { continue };
+                if !synchronized(i) || (usable && d.keeps(&candidate.profiles[i])) {
+                    continue;
+                }
+                let via_min = d.via(input, i).map_or(Real::INFINITY, |v| v.min_s);
+                if fits(via_min) || d.direct_at(input, i, t_now).is_some() {
+                    continue;
+                }
+                let direct_min = d.direct_min(input, i);
+                let direct_min = if direct_min > t_now { direct_min } else { Real::INFINITY };
+                t_need = t_need.max(round(via_min.min(direct_min)));
+                failing = Some(i);
+            }
+            if failing.is_none() {
+                for i in 0..n {
+                    let Some(d) = &mut dofs[i] else { continue };
+                    if !synchronized(i) {
+                        continue;
+                    }
+                    let via = d.via(input, i).filter(|v| fits(v.min_s));
+                    if usable && d.keeps(&candidate.profiles[i]) {
+                        result.profiles[i] = candidate.profiles[i];
+                    } else if let Some(prof) = d.direct_at(input, i, t_now) {
+                        result.profiles[i] = prof;
+                    } else {
+                        let via = via.ok_or(PlanError::PositionLimits { dof: i })?;
+                        result.profiles[i] =
+                            via_profile(start(i), &via, t_now).ok_or(PlanError::PositionLimits { dof: i })?;
+                    }
+                }
+                done = true;
+                break;
+            }
+            t = if !t_need.is_finite() {
+                // No construction for some DoF: only longer unconstrained profiles are left.
+                round(1.5 * t_now + 1e-3)
+            } else if probes < PROBES.len() {
+                probes += 1;
+                round(t_now + PROBES[probes - 1] * (t_need - t_now))
+            } else {
+                t_need
+            };
+            if !(t > t_now) {
+                t = t_need.max(round(t_now * (1.0 + 1e-9) + 1e-12));
+            }
+            if !(t <= lissom_math::tol::MAX_DURATION_S) {
+                return Err(PlanError::PositionLimits { dof: failing.unwrap_or(0) });
+            }
+        }
+        if !done {
+            return Err(PlanError::PositionLimits { dof: 0 });
+        }
+    }
+
+    result.duration_s = result.profiles[..n].iter().map(Profile::duration).fold(0.0, Real::max);
+    let mut first = None;
+    let mut recovery: Real = 0.0;
+    for i in 0..n {
+        if let Some(d) = &dofs[i] {
+            if let Some(c) = d.crossing {
+                recovery = recovery.max(back_inside_s(&result.profiles[i], d.limits, d.tol));
+                first.get_or_insert((i, c));
+            }
+        }
+    }
+    *trajectory = result;
+    match first {
+        Some((dof, c)) => {
+            trajectory.position_limit_recovery_s = Some(recovery);
+            Err(PlanError::PositionLimitUnavoidable { dof, limit: c.limit, reach: c.reach })
+        }
+        None => Ok(()),
+    }
+}
