@@ -57,6 +57,8 @@ class Problem:
         duration_discretization: _DurationDiscretization = "continuous",
         cycle_s: float | None = None,
         minimum_duration_s: float | None = None,
+        min_position: npt.ArrayLike | None = None,
+        max_position: npt.ArrayLike | None = None,
     ) -> None: ...
     @property
     def dofs(self) -> int: ...
@@ -81,6 +83,8 @@ class Problem:
     duration_discretization: _DurationDiscretization
     cycle_s: float | None
     minimum_duration_s: float | None
+    min_position: _F64 | None
+    max_position: _F64 | None
 
 class Trajectory:
     """A planned trajectory: its duration, the state at any time and per-DoF details."""
@@ -93,6 +97,8 @@ class Trajectory:
     def independent_min_durations_s(self) -> _F64: ...
     @property
     def profile_durations_s(self) -> _F64: ...
+    @property
+    def position_limit_recovery_s(self) -> float | None: ...
     def at(self, t_s: float) -> tuple[_F64, _F64, _F64]: ...
     def at_with_jerk(self, t_s: float) -> tuple[_F64, _F64, _F64, _F64]: ...
     def sample(self, times_s: npt.ArrayLike) -> tuple[_F64, _F64, _F64]: ...

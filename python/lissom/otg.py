@@ -81,19 +81,28 @@ class ResultCode(enum.IntEnum):
     """The input is invalid (:func:`validate` names the problem)."""
     DURATION = -101
     """The trajectory would be longer than the supported maximum."""
+    POSITION_LIMIT_UNAVOIDABLE = -102
+    """A position limit cannot be avoided (moving too fast towards it, or already outside). The
+    new state is still valid: it follows a trajectory that brakes as hard as the limits allow,
+    returns inside and goes to the target; the code is reported until it is back inside.
+    :func:`plan` raises :class:`lissom.PlanningError` with that trajectory as ``.trajectory``."""
     ZERO_LIMITS = -104
     """Zero limits leave a DoF a single feasible duration that the others cannot match."""
     EXTREMAL_PROFILE = -110
     """No time-optimal profile was found for some DoF (a solver bug: please report the input)."""
     SYNCHRONIZATION = -111
     """No common duration was found (a solver bug: please report the input)."""
+    POSITION_LIMITS = -112
+    """No trajectory within the position limits was found (a gap of the method, see
+    ``crates/otg/src/position_limits.rs``)."""
 
 
 def validate(problem: Problem) -> None:
     """Check ``problem``; raise :class:`lissom.InvalidInputError` naming the field, DoF and value.
 
     Current states outside the limits are allowed (the trajectory brakes first); targets must
-    lie inside them.
+    lie inside them, and inside the position limits in a state that can be reached and left
+    without crossing them.
     """
     problem.validate()
 

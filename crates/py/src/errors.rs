@@ -85,6 +85,11 @@ pub fn input_error(py: Python<'_>, e: &InputError) -> PyErr {
         }
         InputError::CycleTime { value } => (Some("cycle_s"), None, Some(value)),
         InputError::MinimumDuration { value } => (Some("minimum_duration_s"), None, Some(value)),
+        InputError::PositionLimitOrder { dof, min, .. } => (Some("min_position"), Some(dof), Some(min)),
+        InputError::PositionLimitsNeedPositionInterface { field } => (Some(field), None, None),
+        InputError::TargetPositionLimitUnreachable { dof, position, .. } => {
+            (Some("target_position"), Some(dof), Some(position))
+        }
         _ => (None, None, None),
     };
     invalid_input(py, e.to_string(), field, dof, value)

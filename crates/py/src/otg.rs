@@ -345,6 +345,8 @@ impl PyProblem {
         duration_discretization = "continuous",
         cycle_s = None,
         minimum_duration_s = None,
+        min_position = None,
+        max_position = None,
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -366,6 +368,8 @@ impl PyProblem {
         duration_discretization: &str,
         cycle_s: Option<&Bound<'_, PyAny>>,
         minimum_duration_s: Option<&Bound<'_, PyAny>>,
+        min_position: Option<&Bound<'_, PyAny>>,
+        max_position: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let (p0, n) = read_reals(py, "current_position", current_position, None)?;
         let mut input = Input::new(n);
@@ -392,6 +396,10 @@ impl PyProblem {
             min_velocity.map(|v| read_reals(py, "min_velocity", v, d)).transpose()?.map(|x| x.0);
         input.min_acceleration =
             min_acceleration.map(|v| read_reals(py, "min_acceleration", v, d)).transpose()?.map(|x| x.0);
+        input.min_position =
+            min_position.map(|v| read_reals(py, "min_position", v, d)).transpose()?.map(|x| x.0);
+        input.max_position =
+            max_position.map(|v| read_reals(py, "max_position", v, d)).transpose()?.map(|x| x.0);
         if let Some(e) = enabled {
             input.enabled = read_bools(py, "enabled", e, n)?;
         }
@@ -534,6 +542,26 @@ impl PyProblem {
         self.input.min_acceleration = value.map(|v| self.read(py, "min_acceleration", v)).transpose()?;
         Ok(())
     }
+    /// Lower position limits, or None for no lower limit. The trajectory stays above them.
+    #[getter]
+    fn min_position<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.input.min_position.as_ref().map(|v| self.get(py, v))
+    }
+    #[setter]
+    fn set_min_position(&mut self, py: Python<'_>, value: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        self.input.min_position = value.map(|v| self.read(py, "min_position", v)).transpose()?;
+        Ok(())
+    }
+    /// Upper position limits, or None for no upper limit. The trajectory stays below them.
+    #[getter]
+    fn max_position<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.input.max_position.as_ref().map(|v| self.get(py, v))
+    }
+    #[setter]
+    fn set_max_position(&mut self, py: Python<'_>, value: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        self.input.max_position = value.map(|v| self.read(py, "max_position", v)).transpose()?;
+        Ok(())
+    }
     /// Per-DoF enable flags; a disabled DoF keeps its current acceleration.
     #[getter]
     fn enabled<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
@@ -610,7 +638,7 @@ impl PyProblem {
              target_position={}, target_velocity={}, target_acceleration={}, max_velocity={}, \
              max_acceleration={}, max_jerk={}, min_velocity={}, min_acceleration={}, enabled=[{}], \
              control_interface={:?}, synchronization={:?}, duration_discretization={:?}, \
-             cycle_s={}, minimum_duration_s={})",
+             cycle_s={}, minimum_duration_s={}, min_position={}, max_position={})",
             list(&i.current_position),
             list(&i.current_velocity),
             list(&i.current_acceleration),
@@ -628,6 +656,8 @@ impl PyProblem {
             discretization_name(i.duration_discretization),
             scalar(self.cycle_s),
             scalar(i.minimum_duration_s),
+            optional(&i.min_position),
+            optional(&i.max_position),
         )
     }
 }
@@ -745,6 +775,13 @@ impl PyTrajectory {
         vector(py, self.inner.independent_min_durations_s())
     }
 
+    /// When the plan could not avoid crossing a position limit: the time [s] from which on
+    /// every DoF is inside its limits for good; None otherwise.
+    #[getter]
+    fn position_limit_recovery_s(&self) -> Option<f64> {
+        self.inner.position_limit_recovery_s()
+    }
+
     /// For each DoF, when its own profile ends [s] (equal to `duration_s` unless the DoF is
     /// not synchronized).
     #[getter]
@@ -830,8 +867,16 @@ impl PyTrajectory {
 fn py_plan(py: Python<'_>, problem: PyRef<'_, PyProblem>) -> PyResult<PyTrajectory> {
     check_given(py, &problem.input, problem.cycle_s, problem.target_given, problem.vmax_given)?;
     let mut inner = Box::new(Trajectory::new());
-    plan(&problem.input, &mut inner).map_err(|e| plan_error(py, &e))?;
-    Ok(PyTrajectory { inner })
+    match plan(&problem.input, &mut inner) {
+        Ok(()) => Ok(PyTrajectory { inner }),
+        // The braking trajectory is usable: hand it over with the error.
+        Err(e) if e.trajectory_usable() => {
+            let err = plan_error(py, &e);
+            err.value(py).setattr("trajectory", PyTrajectory { inner })?;
+            Err(err)
+        }
+        Err(e) => Err(plan_error(py, &e)),
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1315,7 +1360,8 @@ impl PyGenerator {
             return Err(invalid(py, "problem", "invalid input".to_owned()));
         }
         let o = &*self.output;
-        let state = if (code as i32) >= 0 {
+        // A crossing that cannot be avoided still commands the braking trajectory.
+        let state = if (code as i32) >= 0 || code == ResultCode::PositionLimitUnavoidable {
             [o.new_position, o.new_velocity, o.new_acceleration, o.new_jerk]
         } else {
             [[Real::NAN; MAX_DOFS]; 4]
@@ -1359,6 +1405,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
         ("ZERO_LIMITS", ResultCode::ZeroLimits),
         ("EXTREMAL_PROFILE", ResultCode::ExtremalProfile),
         ("SYNCHRONIZATION", ResultCode::Synchronization),
+        ("POSITION_LIMIT_UNAVOIDABLE", ResultCode::PositionLimitUnavoidable),
+        ("POSITION_LIMITS", ResultCode::PositionLimits),
     ] {
         codes.set_item(name, code as i32)?;
     }
