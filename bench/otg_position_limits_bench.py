@@ -70,7 +70,7 @@ def main() -> None:
             solver = ruckig.Ruckig(args.dofs)
             rtraj = ruckig.Trajectory(args.dofs)
 
-            def ours_limited() -> None:
+            def ours_limited(limited: otg.Problem = limited) -> None:
                 try:
                     otg.plan(limited)
                 except lissom.PlanningError:
@@ -86,14 +86,15 @@ def main() -> None:
             if status == "inactive" and d_lim != d_free:
                 status = "active"
             t_lim = timed(ours_limited, args.repeats)
-            t_free = timed(lambda: otg.plan(free), args.repeats)
-            t_ruckig = timed(lambda: solver.calculate(inp, rtraj), args.repeats)
+            t_free = timed(lambda free=free: otg.plan(free), args.repeats)
+            t_ruckig = timed(lambda s=solver, i=inp, r=rtraj: s.calculate(i, r), args.repeats)
             rows.append((kind, status, t_lim, t_free, t_ruckig, d_lim, d_free))
     lines = [
         f"# OTG position limits vs Ruckig calculate ({args.dofs} DoF, n={args.n} per family, best of "
         f"{args.repeats} per problem, microseconds)",
         "",
-        f"python {platform.python_version()}, ruckig {getattr(ruckig, '__version__', '?')}, {platform.machine()}",
+        f"python {platform.python_version()}, ruckig {getattr(ruckig, '__version__', '?')}, "
+        f"{platform.machine()}",
         "",
         "| family | limits | count | ours limited mean / p99 / max | ours unconstrained mean | "
         "Ruckig mean / p99 | limited / Ruckig (mean, p99) | duration / unconstrained (mean, max) |",
@@ -107,7 +108,8 @@ def main() -> None:
             a = np.array([r[2:5] for r in sel])
             ratio = np.array([r[5] / r[6] for r in sel if np.isfinite(r[5])] or [np.nan])
             lines.append(
-                f"| {kind} | {status} | {len(sel)} | {a[:, 0].mean():.1f} / {np.quantile(a[:, 0], 0.99):.1f} / "
+                f"| {kind} | {status} | {len(sel)} | {a[:, 0].mean():.1f} / "
+                f"{np.quantile(a[:, 0], 0.99):.1f} / "
                 f"{a[:, 0].max():.1f} | {a[:, 1].mean():.1f} | {a[:, 2].mean():.1f} / "
                 f"{np.quantile(a[:, 2], 0.99):.1f} | {a[:, 0].mean() / a[:, 2].mean():.2f}, "
                 f"{np.quantile(a[:, 0], 0.99) / np.quantile(a[:, 2], 0.99):.2f} | "
@@ -119,7 +121,17 @@ def main() -> None:
         os.makedirs(args.out, exist_ok=True)
         with open(os.path.join(args.out, "raw.csv"), "w", newline="") as f:
             w = csv.writer(f)
-            w.writerow(["family", "limits", "ours_limited_us", "ours_free_us", "ruckig_us", "duration_limited_s", "duration_free_s"])
+            w.writerow(
+                [
+                    "family",
+                    "limits",
+                    "ours_limited_us",
+                    "ours_free_us",
+                    "ruckig_us",
+                    "duration_limited_s",
+                    "duration_free_s",
+                ]
+            )
             w.writerows(rows)
         with open(os.path.join(args.out, "table.md"), "w") as f:
             f.write(text + "\n")

@@ -134,7 +134,7 @@ def test_position_limits_against_ruckig(kind: str, report) -> None:
     report(
         "OTG position limits vs Ruckig",
         f"position limits {kind}: {counts}, duration / Ruckig unconstrained over active problems: "
-        f"mean {ratio.mean():.4f}, p99 {np.quantile(ratio, 0.99):.4f}, max {ratio.max():.4f}"
+        f"mean {ratio.mean():.4f}, p99 {np.quantile(ratio, 0.99):.4f}, max {ratio.max():.4f}",
     )
     assert counts["planned"] >= TRIALS // 2
     allowed = 0.1 if kind == "toward" else 0.02
@@ -148,7 +148,13 @@ def test_position_limits_against_ruckig(kind: str, report) -> None:
 
 
 def test_problem_fields_and_errors() -> None:
-    kw = dict(current_position=[0.0, 0.0], target_position=[0.5, -0.5], max_velocity=1.0, max_acceleration=1.0, max_jerk=1.0)
+    kw = dict(
+        current_position=[0.0, 0.0],
+        target_position=[0.5, -0.5],
+        max_velocity=1.0,
+        max_acceleration=1.0,
+        max_jerk=1.0,
+    )
     p = otg.Problem(**kw, min_position=[-1.0, -1.0], max_position=1.0)
     assert p.min_position.tolist() == [-1.0, -1.0] and p.max_position.tolist() == [1.0, 1.0]
     assert "max_position=[1.0, 1.0]" in repr(p)
@@ -167,8 +173,14 @@ def test_problem_fields_and_errors() -> None:
         otg.Problem(**kw, max_position=[0.5, 1.0], target_velocity=[1.0, 0.0])
     # Unavoidable: the braking trajectory rides on the error, and the generator follows it.
     fast = otg.Problem(
-        current_position=[0.9], current_velocity=[1.0], target_position=[0.0],
-        max_velocity=[2.0], max_acceleration=[1.0], max_jerk=[1.0], min_position=[-1.0], max_position=[1.0],
+        current_position=[0.9],
+        current_velocity=[1.0],
+        target_position=[0.0],
+        max_velocity=[2.0],
+        max_acceleration=[1.0],
+        max_jerk=[1.0],
+        min_position=[-1.0],
+        max_position=[1.0],
     )
     with pytest.raises(lissom.PlanningError) as err:
         otg.plan(fast)
