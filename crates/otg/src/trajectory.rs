@@ -32,6 +32,9 @@ pub struct Trajectory {
     /// on request from what the DoF's problem was built from.
     /// With the duration the DoF was checked feasible at (which bounds the minimum).
     pub(crate) pending_min_durations: [Option<(DofSpec, Real)>; MAX_DOFS],
+    /// Set when a position limit could not be avoided: the time from which on every DoF is
+    /// inside its position limits for good.
+    pub(crate) position_limit_recovery_s: Option<Real>,
 }
 
 impl Default for Trajectory {
@@ -49,6 +52,7 @@ impl Trajectory {
             profiles: [Profile::start(0.0, 0.0, 0.0); MAX_DOFS],
             independent_min_durations_s: [0.0; MAX_DOFS],
             pending_min_durations: [None; MAX_DOFS],
+            position_limit_recovery_s: None,
         }
     }
 
@@ -86,6 +90,13 @@ impl Trajectory {
     /// [`Trajectory::dofs`] on are 0.
     pub fn independent_min_durations_s(&self) -> [Real; MAX_DOFS] {
         core::array::from_fn(|i| self.independent_min_duration_s(i))
+    }
+
+    /// `Some(t_s)` when the plan could not avoid crossing a position limit
+    /// ([`crate::PlanError::PositionLimitUnavoidable`]): from `t_s` on every DoF is inside
+    /// its position limits for good. `None` otherwise.
+    pub fn position_limit_recovery_s(&self) -> Option<Real> {
+        self.position_limit_recovery_s
     }
 
     /// The profile of DoF `dof`.
