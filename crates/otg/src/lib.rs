@@ -9,6 +9,7 @@
 //! * [`validate`] checks it and names the first bad field, DoF and value ([`InputError`]).
 //! * [`plan`] fills a [`Trajectory`]: duration, state at any time, position extrema.
 //! * [`Generator`] is the control-loop front end: `update` every cycle returns the next state.
+//! * [`plan_waypoints`] passes through intermediate waypoints without stopping (`waypoints.rs`).
 //!
 //! Nothing in this crate allocates: every buffer has the fixed capacity [`MAX_DOFS`].
 //! Nothing panics on any input: failures are [`PlanError`] values.
@@ -35,6 +36,7 @@ mod step2;
 mod trajectory;
 mod validate;
 mod velocity;
+mod waypoints;
 
 #[cfg(test)]
 mod tests_internal;
@@ -46,3 +48,7 @@ pub use lissom_math::Real;
 pub use profile::Profile;
 pub use trajectory::{PositionExtrema, Trajectory};
 pub use validate::{validate, InputError, PlanError, ResultCode};
+pub use waypoints::{
+    plan_waypoints, plan_waypoints_with, validate_waypoints, WaypointError, WaypointSettings,
+    WaypointTrajectory, MAX_WAYPOINTS, MAX_WAYPOINT_SEGMENTS,
+};
