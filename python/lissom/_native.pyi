@@ -57,6 +57,7 @@ class Problem:
         duration_discretization: _DurationDiscretization = "continuous",
         cycle_s: float | None = None,
         minimum_duration_s: float | None = None,
+        waypoints: npt.ArrayLike | None = None,
     ) -> None: ...
     @property
     def dofs(self) -> int: ...
@@ -81,6 +82,8 @@ class Problem:
     duration_discretization: _DurationDiscretization
     cycle_s: float | None
     minimum_duration_s: float | None
+    # Intermediate waypoints, shape (k, dofs) with k <= 16; `plan` passes through them.
+    waypoints: _F64 | None
 
 class Trajectory:
     """A planned trajectory: its duration, the state at any time and per-DoF details."""
@@ -100,6 +103,10 @@ class Trajectory:
     def position_extrema(self) -> dict[str, _F64]: ...
     def segments(self, dof: int) -> tuple[_F64, _F64]: ...
     def knots(self, dof: int) -> tuple[_F64, _F64, _F64]: ...
+    @property
+    def waypoint_times_s(self) -> _F64: ...
+    @property
+    def waypoint_velocities(self) -> _F64: ...
 
 class UpdateResult:
     """What one `Generator.update` produced."""

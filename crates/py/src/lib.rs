@@ -12,6 +12,7 @@ mod controller;
 mod errors;
 mod frames;
 mod otg;
+mod otg_waypoints;
 mod planner;
 mod robot;
 mod tracking;

@@ -6,9 +6,10 @@
 //! objects. Per-DoF fields accept a numpy array (fast path for 1-D float64), a list or tuple,
 //! anything numpy can convert, or a single number that is used for every DoF.
 use crate::errors::{input_error, invalid_input, plan_error, PlanningError};
+use crate::otg_waypoints::{waypoint_error, Planned};
 use lissom_otg::{
-    plan, validate, ControlInterface, DurationDiscretization, Generator, Input, Output, Real, ResultCode,
-    Synchronization, Trajectory, MAX_DOFS,
+    plan, plan_waypoints, validate, validate_waypoints, ControlInterface, DurationDiscretization, Generator,
+    Input, Output, Real, ResultCode, Synchronization, Trajectory, WaypointTrajectory, MAX_DOFS,
 };
 use numpy::ndarray::{Array2, ArrayView1, ArrayView2, ArrayViewD, Ix1, Ix2};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn, PyArrayMethods};
@@ -297,12 +298,18 @@ pub struct PyProblem {
     cycle_s: Option<f64>,
     target_given: bool,
     vmax_given: bool,
+    /// Intermediate waypoints, row-major `(k, dofs)`; `None` or empty for none.
+    waypoints: Option<Vec<Real>>,
 }
 
 impl PyProblem {
     fn check(&self, py: Python<'_>) -> PyResult<()> {
         check_given(py, &self.input, self.cycle_s, self.target_given, self.vmax_given)?;
-        validate(&self.input).map_err(|e| input_error(py, &e))
+        validate(&self.input).map_err(|e| input_error(py, &e))?;
+        match &self.waypoints {
+            Some(w) => validate_waypoints(&self.input, w).map_err(|e| waypoint_error(py, &e)),
+            None => Ok(()),
+        }
     }
 
     fn dofs(&self) -> usize {
@@ -345,6 +352,7 @@ impl PyProblem {
         duration_discretization = "continuous",
         cycle_s = None,
         minimum_duration_s = None,
+        waypoints = None,
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -366,6 +374,7 @@ impl PyProblem {
         duration_discretization: &str,
         cycle_s: Option<&Bound<'_, PyAny>>,
         minimum_duration_s: Option<&Bound<'_, PyAny>>,
+        waypoints: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let (p0, n) = read_reals(py, "current_position", current_position, None)?;
         let mut input = Input::new(n);
@@ -402,6 +411,7 @@ impl PyProblem {
             cycle_s: options.cycle_s,
             target_given: target_position.is_some(),
             vmax_given: max_velocity.is_some(),
+            waypoints: waypoints.map(|w| crate::otg_waypoints::read_waypoints(py, w, n)).transpose()?,
         };
         problem.check(py)?;
         Ok(problem)
@@ -597,6 +607,19 @@ impl PyProblem {
         Ok(())
     }
 
+    /// Intermediate waypoints as an array of shape (k, dofs), or None. `plan` passes through
+    /// them in order without stopping where it need not; `Generator` does not take them.
+    #[getter]
+    fn waypoints<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray2<f64>>>> {
+        self.waypoints.as_ref().map(|w| matrix(py, w.clone(), w.len() / self.dofs(), self.dofs())).transpose()
+    }
+    #[setter]
+    fn set_waypoints(&mut self, py: Python<'_>, value: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        self.waypoints =
+            value.map(|w| crate::otg_waypoints::read_waypoints(py, w, self.dofs())).transpose()?;
+        Ok(())
+    }
+
     /// Every field, as Python source that rebuilds the problem (for bug reports).
     fn __repr__(&self) -> String {
         let i = &self.input;
@@ -610,7 +633,7 @@ impl PyProblem {
              target_position={}, target_velocity={}, target_acceleration={}, max_velocity={}, \
              max_acceleration={}, max_jerk={}, min_velocity={}, min_acceleration={}, enabled=[{}], \
              control_interface={:?}, synchronization={:?}, duration_discretization={:?}, \
-             cycle_s={}, minimum_duration_s={})",
+             cycle_s={}, minimum_duration_s={}{})",
             list(&i.current_position),
             list(&i.current_velocity),
             list(&i.current_acceleration),
@@ -628,6 +651,11 @@ impl PyProblem {
             discretization_name(i.duration_discretization),
             scalar(self.cycle_s),
             scalar(i.minimum_duration_s),
+            match &self.waypoints {
+                Some(w) =>
+                    format!(", waypoints=[{}]", w.chunks(n).map(python_floats).collect::<Vec<_>>().join(", ")),
+                None => String::new(),
+            },
         )
     }
 }
@@ -638,7 +666,7 @@ impl PyProblem {
 /// A planned trajectory: its duration, the state at any time and per-DoF details.
 #[pyclass(module = "lissom._native", name = "Trajectory", frozen)]
 pub struct PyTrajectory {
-    inner: Box<Trajectory>,
+    inner: Planned,
 }
 
 type States<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
@@ -688,7 +716,7 @@ impl PyTrajectory {
             return Err(invalid_input(py, message, Some("times_s"), Some(i), Some(t)));
         }
         let n = view.len();
-        let traj = &*self.inner;
+        let traj = &self.inner;
         let work = || sample_into(traj, view.iter().copied(), n);
         let out = if n * traj.dofs() > DETACH_SAMPLES { py.detach(work) } else { work() };
         Ok((n, out))
@@ -704,7 +732,7 @@ impl PyTrajectory {
     }
 }
 
-fn sample_into(traj: &Trajectory, times: impl Iterator<Item = f64>, n: usize) -> [Vec<f64>; 4] {
+fn sample_into(traj: &Planned, times: impl Iterator<Item = f64>, n: usize) -> [Vec<f64>; 4] {
     let dofs = traj.dofs();
     let mut out = [vec![0.0; n * dofs], vec![0.0; n * dofs], vec![0.0; n * dofs], vec![0.0; n * dofs]];
     let [p, v, a, j] = &mut out;
@@ -742,15 +770,14 @@ impl PyTrajectory {
     /// For each DoF, the shortest duration it could reach its target in on its own [s].
     #[getter]
     fn independent_min_durations_s<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vector(py, self.inner.independent_min_durations_s())
+        self.inner.independent_min_durations_s().into_pyarray(py)
     }
 
     /// For each DoF, when its own profile ends [s] (equal to `duration_s` unless the DoF is
     /// not synchronized).
     #[getter]
     fn profile_durations_s<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let d: Vec<f64> = (0..self.inner.dofs()).map(|i| self.inner.profile(i).duration()).collect();
-        d.into_pyarray(py)
+        self.inner.profile_durations_s().into_pyarray(py)
     }
 
     /// State at `t_s` as numpy arrays `(position, velocity, acceleration)` of shape (dofs,).
@@ -797,41 +824,63 @@ impl PyTrajectory {
 
     /// The constant-jerk segments of DoF `dof`: `(durations_s, jerks)`, each of shape (k,).
     fn segments<'py>(&self, py: Python<'py>, dof: usize) -> PyResult<Pair<'py>> {
-        let profile = self.inner.profile(self.check_dof(py, dof)?);
-        let (t, j): (Vec<f64>, Vec<f64>) = (0..profile.len()).map(|k| profile.segment(k)).unzip();
+        let (t, j): (Vec<f64>, Vec<f64>) = self.inner.pieces(self.check_dof(py, dof)?).into_iter().unzip();
         Ok((t.into_pyarray(py), j.into_pyarray(py)))
     }
 
     /// The state of DoF `dof` at the start of every segment and at the end:
     /// `(p, v, a)`, each of shape (k + 1,).
     fn knots<'py>(&self, py: Python<'py>, dof: usize) -> PyResult<States<'py>> {
-        let profile = self.inner.profile(self.check_dof(py, dof)?);
-        let k = profile.len();
-        let mut s = [vec![0.0; k + 1], vec![0.0; k + 1], vec![0.0; k + 1]];
-        let [p, v, a] = &mut s;
-        for (i, ((p, v), a)) in p.iter_mut().zip(v.iter_mut()).zip(a.iter_mut()).enumerate() {
-            (*p, *v, *a) = profile.knot(i);
-        }
-        let [p, v, a] = s;
+        let knots = self.inner.knots(self.check_dof(py, dof)?);
+        let p: Vec<f64> = knots.iter().map(|k| k.0).collect();
+        let v: Vec<f64> = knots.iter().map(|k| k.1).collect();
+        let a: Vec<f64> = knots.iter().map(|k| k.2).collect();
         Ok((p.into_pyarray(py), v.into_pyarray(py), a.into_pyarray(py)))
     }
 
+    /// When each intermediate waypoint is passed [s], shape (k,) (empty without waypoints).
+    #[getter]
+    fn waypoint_times_s<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.inner.waypoint_times_s().into_pyarray(py)
+    }
+
+    /// The velocity with which each intermediate waypoint is passed, shape (k, dofs).
+    #[getter]
+    fn waypoint_velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (k, data) = self.inner.waypoint_velocities();
+        matrix(py, data, k, self.inner.dofs())
+    }
+
     fn __repr__(&self) -> String {
-        format!("Trajectory(dofs={}, duration_s={})", self.inner.dofs(), self.inner.duration_s())
+        match &self.inner {
+            Planned::Plain(t) => format!("Trajectory(dofs={}, duration_s={})", t.dofs(), t.duration_s()),
+            Planned::Waypoints(t) => format!(
+                "Trajectory(dofs={}, duration_s={}, waypoints={})",
+                t.dofs(),
+                t.duration_s(),
+                t.segment_count() - 1
+            ),
+        }
     }
 }
 
-/// Plan the time-optimal trajectory for `problem`.
+/// Plan the time-optimal trajectory for `problem` (through its waypoints, if it has any).
 ///
 /// Raises `InvalidInputError` (a `ValueError`) for invalid input and `PlanningError` when no
 /// trajectory was found. Holds the GIL: one plan takes microseconds, less than releasing and
-/// re-acquiring it would be worth.
+/// re-acquiring it would be worth. A plan through waypoints takes milliseconds and releases it.
 #[pyfunction(name = "plan")]
 fn py_plan(py: Python<'_>, problem: PyRef<'_, PyProblem>) -> PyResult<PyTrajectory> {
     check_given(py, &problem.input, problem.cycle_s, problem.target_given, problem.vmax_given)?;
+    if let Some(w) = problem.waypoints.as_deref().filter(|w| !w.is_empty()) {
+        let mut inner = Box::new(WaypointTrajectory::new());
+        let input = &problem.input;
+        py.detach(|| plan_waypoints(input, w, &mut inner)).map_err(|e| waypoint_error(py, &e))?;
+        return Ok(PyTrajectory { inner: Planned::Waypoints(inner) });
+    }
     let mut inner = Box::new(Trajectory::new());
     plan(&problem.input, &mut inner).map_err(|e| plan_error(py, &e))?;
-    Ok(PyTrajectory { inner })
+    Ok(PyTrajectory { inner: Planned::Plain(inner) })
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1120,7 +1169,7 @@ fn plan_batch<'py>(
         let list = PyList::empty(py);
         for t in kept {
             match t {
-                Some(inner) => list.append(PyTrajectory { inner })?,
+                Some(inner) => list.append(PyTrajectory { inner: Planned::Plain(inner) })?,
                 None => list.append(py.None())?,
             }
         }
@@ -1288,7 +1337,7 @@ impl PyGenerator {
     /// A copy of the trajectory being followed.
     #[getter]
     fn trajectory(&self) -> PyTrajectory {
-        PyTrajectory { inner: Box::new(self.output.trajectory) }
+        PyTrajectory { inner: Planned::Plain(Box::new(self.output.trajectory)) }
     }
 
     /// Forget the last plan: the next update replans even if the problem is unchanged.
@@ -1303,6 +1352,10 @@ impl PyGenerator {
     /// Raises `InvalidInputError` for invalid input. Planning failures are returned as a
     /// negative `code` (the new state is then NaN).
     fn update(&mut self, py: Python<'_>, problem: PyRef<'_, PyProblem>) -> PyResult<PyUpdateResult> {
+        if problem.waypoints.as_ref().is_some_and(|w| !w.is_empty()) {
+            let message = "Generator does not follow waypoints: plan(problem) passes through them".to_owned();
+            return Err(invalid(py, "waypoints", message));
+        }
         let code = self.inner.update(&problem.input, &mut self.output);
         let n = self.inner.dofs();
         self.last_code = code as i32;
