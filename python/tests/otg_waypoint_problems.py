@@ -21,7 +21,9 @@ from lissom import otg
 from otg_families import full_states
 
 
-def draw(rng: np.random.Generator, dofs: int, k: int, family: str, rest: bool) -> tuple[dict[str, Any], np.ndarray]:
+def draw(
+    rng: np.random.Generator, dofs: int, k: int, family: str, rest: bool
+) -> tuple[dict[str, Any], np.ndarray]:
     """One problem as ``otg.Problem`` keyword arguments (without waypoints) and its ``(k, dofs)``
     waypoints."""
     kw: dict[str, Any] = {name: a[0] for name, a in full_states(rng, 1, dofs).items()}

@@ -87,7 +87,9 @@ def test_random_waypoint_problems(family: str, rest: bool, synchronization: str)
         to_stop.append(trajectory.duration_s / stop)
         if synchronization in ("time", "phase"):
             straight = ruckig_straight_s(kw, ruckig)
-            assert trajectory.duration_s >= straight * (1 - 1e-9), repr(otg.Problem(**kw, waypoints=waypoints))
+            assert trajectory.duration_s >= straight * (1 - 1e-9), repr(
+                otg.Problem(**kw, waypoints=waypoints)
+            )
             to_straight.append(trajectory.duration_s / straight)
     print(
         f"\n{family} rest={rest} {synchronization}: duration / stop-at-each mean {np.mean(to_stop):.3f} "
@@ -166,7 +168,9 @@ def test_waypoints_need_position_control_and_no_generator() -> None:
 
 
 def test_discrete_durations_and_minimum_duration_through_waypoints() -> None:
-    problem = otg.Problem(**problem_kw(), waypoints=WAYPOINTS, duration_discretization="discrete", cycle_s=0.01)
+    problem = otg.Problem(
+        **problem_kw(), waypoints=WAYPOINTS, duration_discretization="discrete", cycle_s=0.01
+    )
     trajectory = otg.plan(problem)
     for t in [*trajectory.waypoint_times_s, trajectory.duration_s]:
         assert abs(t / 0.01 - round(t / 0.01)) < 1e-9
