@@ -11,6 +11,12 @@ Plan one trajectory::
     trajectory = otg.plan(problem)
     p, v, a = trajectory.at(0.5 * trajectory.duration_s)
 
+Pass through intermediate waypoints without stopping (``waypoints`` of shape ``(k, dofs)``,
+``k <= 16``; the trajectory has the same interface, plus ``waypoint_times_s``)::
+
+    problem.waypoints = [[0.5, -0.1]]
+    trajectory = otg.plan(problem)
+
 Run it in a control loop::
 
     generator = otg.Generator(dofs=2, cycle_s=0.01)

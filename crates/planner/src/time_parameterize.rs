@@ -15,12 +15,17 @@
 //!   (`sqrt(a_max * length)`). Such a segment bends away from the straight line, so each one
 //!   is checked with the swept trajectory check and against the joint limits; a segment that
 //!   fails gets a stop at both of its waypoints and is planned again. In the worst case this
-//!   ends at `StopAtEach`.
+//!   ends at `StopAtEach`. The same is done with the waypoint velocities that
+//!   `lissom_otg::plan_waypoints` searches for (paths of at most `MAX_WAYPOINTS` interior
+//!   waypoints), and the shorter of the two checked trajectories is returned.
 
 use lissom_collision::{sweep_arm_trajectory, Arm, Scene, SweepConfig};
 use lissom_kinematics::MAX_DOFS;
 use lissom_math::Real;
-use lissom_otg::{plan, Input, Synchronization, Trajectory};
+use lissom_otg::{
+    plan, plan_waypoints, Input, Synchronization, Trajectory, WaypointTrajectory as OtgWaypointTrajectory,
+    MAX_WAYPOINTS,
+};
 
 use crate::error::TimingError;
 use crate::path::JointPath;
@@ -82,11 +87,37 @@ pub fn time_parameterize(
     let limits = Limits::of(arm, s);
     let n = path.len();
     let mut velocities = vec![0.0; n * dofs];
-    if config.timing == WaypointTiming::PassThrough {
-        for i in 1..n.saturating_sub(1) {
-            waypoint_velocity(path, i, &limits, &mut velocities[i * dofs..(i + 1) * dofs]);
-        }
+    if config.timing == WaypointTiming::StopAtEach {
+        return realize(arm, scene, path, &limits, config, velocities);
     }
+    for i in 1..n.saturating_sub(1) {
+        waypoint_velocity(path, i, &limits, &mut velocities[i * dofs..(i + 1) * dofs]);
+    }
+    let heuristic = realize(arm, scene, path, &limits, config, velocities)?;
+    // The velocities `lissom_otg::plan_waypoints` searches for give shorter segments, but they
+    // may bend further from the checked straight lines: both go through the same checks and
+    // the shorter result is kept.
+    match optimized_velocities(path, &limits) {
+        Some(v) => {
+            let optimized = realize(arm, scene, path, &limits, config, v)?;
+            Ok(if optimized.duration_s() < heuristic.duration_s() { optimized } else { heuristic })
+        }
+        None => Ok(heuristic),
+    }
+}
+
+/// Plan every segment with these waypoint velocities; a pass-through segment that fails its
+/// checks gets a stop at both of its waypoints, and the segments are planned again.
+fn realize(
+    arm: &Arm,
+    scene: &Scene,
+    path: &JointPath,
+    limits: &Limits,
+    config: &TimingConfig,
+    mut velocities: Vec<Real>,
+) -> Result<WaypointTrajectory, TimingError> {
+    let dofs = limits.dofs;
+    let n = path.len();
     // Each failure stops the trajectory at one or two more waypoints, so this ends within
     // `n` rounds (at worst in the all-stop trajectory, which is always accepted).
     loop {
@@ -96,9 +127,9 @@ pub fn time_parameterize(
             let v0 = &velocities[k * dofs..(k + 1) * dofs];
             let v1 = &velocities[(k + 1) * dofs..(k + 2) * dofs];
             let rest_to_rest = v0.iter().chain(v1).all(|&v| v == 0.0);
-            let segment = plan_segment(path.waypoint(k), v0, path.waypoint(k + 1), v1, &limits, rest_to_rest)
+            let segment = plan_segment(path.waypoint(k), v0, path.waypoint(k + 1), v1, limits, rest_to_rest)
                 .map_err(|source| TimingError::Otg { segment: k, source })?;
-            if !rest_to_rest && !segment_is_acceptable(arm, scene, &segment, &limits, config)? {
+            if !rest_to_rest && !segment_is_acceptable(arm, scene, &segment, limits, config)? {
                 failed = Some(k);
                 break;
             }
@@ -122,6 +153,30 @@ pub fn time_parameterize(
             }
         }
     }
+}
+
+/// Waypoint velocities (row-major, zero at both ends) from `lissom_otg::plan_waypoints` on
+/// the whole path at these limits, or `None` when the path has no interior waypoint, more
+/// than `MAX_WAYPOINTS`, or the search fails.
+fn optimized_velocities(path: &JointPath, limits: &Limits) -> Option<Vec<Real>> {
+    let (dofs, n) = (limits.dofs, path.len());
+    if n < 3 || n - 2 > MAX_WAYPOINTS {
+        return None;
+    }
+    let mut input = Input::new(dofs);
+    input.current_position[..dofs].copy_from_slice(path.waypoint(0));
+    input.target_position[..dofs].copy_from_slice(path.waypoint(n - 1));
+    input.max_velocity[..dofs].copy_from_slice(&limits.velocity[..dofs]);
+    input.max_acceleration[..dofs].copy_from_slice(&limits.acceleration[..dofs]);
+    input.max_jerk[..dofs].copy_from_slice(&limits.jerk[..dofs]);
+    let interior = &path.as_slice()[dofs..(n - 1) * dofs];
+    let mut found = Box::new(OtgWaypointTrajectory::new());
+    plan_waypoints(&input, interior, &mut found).ok()?;
+    let mut velocities = vec![0.0; n * dofs];
+    for i in 1..n - 1 {
+        velocities[i * dofs..(i + 1) * dofs].copy_from_slice(found.waypoint_velocity(i - 1));
+    }
+    Some(velocities)
 }
 
 /// The arm's limits scaled by the speed factor.

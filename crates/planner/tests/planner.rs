@@ -327,3 +327,41 @@ fn speed_scale_slows_the_same_motion() {
     );
     assert!(time_parameterize(&arm, &scene, &path, &TimingConfig { speed_scale: 1.5, ..config }).is_err());
 }
+
+#[test]
+fn pass_through_in_free_space_is_as_short_as_the_waypoint_otg() {
+    // Nothing to hit: every pass-through segment passes its checks, so the result must be the
+    // duration lissom_otg::plan_waypoints finds for the same path and limits (the shorter of
+    // the two candidate velocity sets), and shorter than stopping at each waypoint.
+    let arm = planar_arm();
+    let scene = Scene::new(vec![]);
+    let rows = [[-1.5, 0.0], [-0.8, 0.6], [0.0, 0.9], [0.7, 0.5], [1.5, 0.0]];
+    let path = JointPath::new(2, rows.iter().flatten().copied().collect()).expect("path");
+    let config = TimingConfig::pass_through(SweepConfig::with_margin(MARGIN_M));
+    let pass = time_parameterize(&arm, &scene, &path, &config).expect("pass");
+    let mut input = lissom_otg::Input::new(2);
+    input.current_position[..2].copy_from_slice(&rows[0]);
+    input.target_position[..2].copy_from_slice(&rows[4]);
+    input.max_velocity[..2].fill(1.0);
+    input.max_acceleration[..2].fill(2.0);
+    input.max_jerk[..2].fill(20.0);
+    let interior: Vec<f64> = rows[1..4].iter().flatten().copied().collect();
+    let mut otg = Box::new(lissom_otg::WaypointTrajectory::new());
+    lissom_otg::plan_waypoints(&input, &interior, &mut otg).expect("waypoint otg");
+    println!("pass-through {:.4} s, waypoint OTG {:.4} s", pass.duration_s(), otg.duration_s());
+    assert_eq!(pass.stops(), 2, "only the ends are at rest");
+    assert!(
+        (pass.duration_s() - otg.duration_s()).abs() < 1e-9,
+        "{} vs {}",
+        pass.duration_s(),
+        otg.duration_s()
+    );
+    let stop = time_parameterize(
+        &arm,
+        &scene,
+        &path,
+        &TimingConfig { timing: WaypointTiming::StopAtEach, ..config },
+    )
+    .expect("stop");
+    assert!(pass.duration_s() < 0.9 * stop.duration_s());
+}
