@@ -257,7 +257,7 @@ impl WaypointTrajectory {
 pub fn validate_waypoints(input: &Input, waypoints: &[Real]) -> Result<(), WaypointError> {
     validate(input)?;
     let dofs = input.dofs;
-    if waypoints.len() % dofs != 0 {
+    if !waypoints.len().is_multiple_of(dofs) {
         return Err(WaypointError::Length { len: waypoints.len(), dofs });
     }
     let count = waypoints.len() / dofs;

@@ -116,3 +116,24 @@ fn update_never_allocates() {
     assert!(codes.contains(&ResultCode::Working));
     assert!(codes.contains(&ResultCode::InvalidInput));
 }
+
+#[test]
+fn planning_through_waypoints_never_allocates() {
+    let mut rng = Rng::new(8);
+    let problems: Vec<_> = (0..4).map(|k| full_state(&mut rng, 7, k % 2 == 0)).collect();
+    let waypoints: Vec<f64> = (0..3 * 7).map(|_| rng.uniform(-5.0, 5.0)).collect();
+    let mut trajectory = Box::new(lissom_otg::WaypointTrajectory::new());
+    let mut results = Vec::with_capacity(16);
+    let n = allocations(|| {
+        for problem in &problems {
+            results.push(lissom_otg::plan_waypoints(problem, &waypoints, &mut trajectory).is_ok());
+            // Error paths: a ragged slice and a NaN waypoint.
+            results.push(lissom_otg::plan_waypoints(problem, &waypoints[..5], &mut trajectory).is_ok());
+            let mut bad = [0.0; 7];
+            bad[3] = f64::NAN;
+            results.push(lissom_otg::plan_waypoints(problem, &bad, &mut trajectory).is_ok());
+        }
+    });
+    assert_eq!(n, 0, "plan_waypoints allocated {n} times");
+    assert_eq!(results.iter().filter(|&&ok| ok).count(), problems.len());
+}

@@ -3,6 +3,8 @@
 //! between the straight trajectory (a lower bound) and the stop-at-every-waypoint one.
 //!
 //! Trials per family: `LISSOM_WAYPOINT_TRIALS` (default 40).
+// A failing check reports the problem that broke it.
+#![allow(clippy::panic, clippy::unwrap_used)]
 
 mod common;
 
