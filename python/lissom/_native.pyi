@@ -59,6 +59,7 @@ class Problem:
         minimum_duration_s: float | None = None,
         min_position: npt.ArrayLike | None = None,
         max_position: npt.ArrayLike | None = None,
+        waypoints: npt.ArrayLike | None = None,
     ) -> None: ...
     @property
     def dofs(self) -> int: ...
@@ -85,6 +86,8 @@ class Problem:
     minimum_duration_s: float | None
     min_position: _F64 | None
     max_position: _F64 | None
+    # Intermediate waypoints, shape (k, dofs) with k <= 16; `plan` passes through them.
+    waypoints: _F64 | None
 
 class Trajectory:
     """A planned trajectory: its duration, the state at any time and per-DoF details."""
@@ -106,6 +109,10 @@ class Trajectory:
     def position_extrema(self) -> dict[str, _F64]: ...
     def segments(self, dof: int) -> tuple[_F64, _F64]: ...
     def knots(self, dof: int) -> tuple[_F64, _F64, _F64]: ...
+    @property
+    def waypoint_times_s(self) -> _F64: ...
+    @property
+    def waypoint_velocities(self) -> _F64: ...
 
 class UpdateResult:
     """What one `Generator.update` produced."""
