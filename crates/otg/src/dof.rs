@@ -30,6 +30,9 @@ pub struct DofProblem {
     up: Reacher,
     /// Farthest reach backward (the mirrored problem).
     down: Reacher,
+    /// The mirrored problem is the problem itself (rest to rest under symmetric limits): the
+    /// backward reach is the forward one negated, so one evaluation gives both ends.
+    pub symmetric: bool,
 }
 
 /// The few numbers a [`DofProblem`] is built from: what a trajectory keeps to answer questions
@@ -81,9 +84,11 @@ impl DofProblem {
         velocity_interface: bool,
     ) -> Self {
         let up = Reacher::new(v0, a0, vf, af, &lim);
-        let down = Reacher::new(-v0, -a0, -vf, -af, &lim.mirrored());
+        let symmetric =
+            !velocity_interface && v0 == 0.0 && a0 == 0.0 && vf == 0.0 && af == 0.0 && lim.mirrored() == lim;
+        let down = if symmetric { up } else { Reacher::new(-v0, -a0, -vf, -af, &lim.mirrored()) };
         let goal_scale = 1.0 + if velocity_interface { v0.abs() + vf.abs() } else { pd.abs() };
-        Self { v0, a0, vf, af, pd, lim, velocity_interface, goal_scale, up, down }
+        Self { v0, a0, vf, af, pd, lim, velocity_interface, goal_scale, up, down, symmetric }
     }
 
     /// What the problem was built from (see [`DofSpec`]).
@@ -176,6 +181,9 @@ impl DofProblem {
                 Some(r) => (r.hi - goal, goal - r.lo),
                 None => NONE,
             };
+        }
+        if self.symmetric {
+            return self.up.farthest_value(t).map_or(NONE, |hi| (hi - goal, goal + hi));
         }
         match (self.up.farthest_value(t), self.down.farthest_value(t)) {
             (Some(hi), Some(lo_neg)) => (hi - goal, goal + lo_neg),

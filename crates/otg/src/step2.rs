@@ -26,6 +26,17 @@ pub fn shape_at(problem: &DofProblem, t: Real) -> Option<Shape<BLEND_CAP>> {
         if goal >= hi {
             return widen(&hi_shape);
         }
+        if problem.symmetric {
+            // The lower end is the upper one negated, and their blend with weight w is the
+            // upper shape with every jerk times 2w - 1.
+            let lo = -hi;
+            if goal < lo - tol {
+                return None;
+            }
+            let span = hi - lo;
+            let w = if span > tol * 1e-3 { ((goal - lo) / span).clamp(0.0, 1.0) } else { 1.0 };
+            return widen(&hi_shape.scaled(2.0 * w - 1.0));
+        }
         let mut lo_shape = Shape::new();
         let lo = problem.lo_into(t, &mut lo_shape)?;
         Reach { lo, lo_shape, hi, hi_shape }
