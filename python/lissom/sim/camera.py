@@ -64,8 +64,9 @@ class StereoCamera:
     def _in_dropout(self, t_s: float) -> bool:
         return any(start <= t_s < end for start, end in self.config.dropouts)
 
-    def occluded(self, target: F64, occluders: list[tuple[F64, F64, float]]) -> bool:
-        """Whether any capsule ``(a, b, radius)`` cuts the line of sight to ``target``.
+    def occluded(self, target: F64, occluders: tuple[F64, F64, F64]) -> bool:
+        """Whether any capsule of ``occluders`` (ends ``(k, 3)``, ``(k, 3)``, radii ``(k,)``)
+        cuts the line of sight to ``target``.
 
         The last 3 cm before the target are ignored: the hand holding the object and the gripper
         grasping it touch it without hiding its markers.
@@ -74,17 +75,16 @@ class StereoCamera:
         n = norm(to_target)
         if n < 0.05:
             return False
-        if not occluders:
+        a, b, r = occluders
+        if len(r) == 0:
             return False
         end = self.position + to_target * ((n - 0.03) / n)
-        a = np.array([o[0] for o in occluders])
-        b = np.array([o[1] for o in occluders])
-        r = np.array([o[2] for o in occluders])
         d = segment_distances(self.position, end, a, b)
         return bool((d < r).any())
 
-    def capture(self, t_s: float, truth: F64, occluders: list[tuple[F64, F64, float]]) -> None:
-        """Capture at ``t_s`` (the simulation calls this when :meth:`due`)."""
+    def capture(self, t_s: float, truth: F64, occluders: tuple[F64, F64, F64]) -> None:
+        """Capture at ``t_s`` (the simulation calls this when :meth:`due`); ``occluders`` as
+        for :meth:`occluded`."""
         self.next_capture_s += self.period_s
         c = self.config
         if self._in_dropout(t_s):

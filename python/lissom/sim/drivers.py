@@ -30,7 +30,7 @@ from lissom.sim.geometry import RobotCapsules, capsule_distances, norm
 
 if TYPE_CHECKING:
     # Only in builds with the controller; imported where it is used.
-    from lissom.controller import Human
+    from lissom.controller import ControllerCommand, Human
 
 __all__ = [
     "Command",
@@ -38,7 +38,7 @@ __all__ = [
     "Driver",
     "DriverConfig",
     "Observation",
-    "PersonCapsule",
+    "PersonCapsules",
     "ReactiveDriver",
     "VisionMeasurement",
     "make_driver",
@@ -56,14 +56,19 @@ class VisionMeasurement:
 
 
 @dataclass(frozen=True)
-class PersonCapsule:
-    """A part of the person's body; ``offering`` for the hand and forearm holding the object."""
+class PersonCapsules:
+    """The person's body as capsules: ends ``a``, ``b`` ``(k, 3)``, radii ``(k,)`` and, per
+    capsule, ``offering`` for the hand and forearm holding the object; ``names`` label the rows.
+    Arrays, not one object per body part: drivers compute distances on all of them at once."""
 
-    name: str
+    names: tuple[str, ...]
     a: F64
     b: F64
-    radius_m: float
-    offering: bool
+    radius_m: F64
+    offering: npt.NDArray[np.bool_]
+
+    def index(self, name: str) -> int:
+        return self.names.index(name)
 
 
 @dataclass(frozen=True)
@@ -78,7 +83,7 @@ class Observation:
     measurements: tuple[VisionMeasurement, ...]
     head: F64
     gaze: F64
-    person: tuple[PersonCapsule, ...]
+    person: PersonCapsules
     grasped: bool
     released: bool
 
@@ -354,11 +359,9 @@ class ReactiveDriver:
         now = self.capsules.at(self.cmd_q)
         ahead = self.capsules.at(self.cmd_q + self.cmd_qd * c.stop_lookahead_s)
         a0, a1, ar = (np.concatenate([x, y]) for x, y in zip(now, ahead, strict=True))
-        b0 = np.array([p.a for p in obs.person])
-        b1 = np.array([p.b for p in obs.person])
-        br = np.array([p.radius_m for p in obs.person])
-        d = capsule_distances(a0, a1, ar, b0, b1, br)
-        offering = np.array([p.offering for p in obs.person])
+        person = obs.person
+        d = capsule_distances(a0, a1, ar, person.a, person.b, person.radius_m)
+        offering = person.offering
         # The gripper (the last three capsules of each set) must reach the object just above
         # the hand; the links behind it must not touch the hand or forearm.
         k = len(now[2])
@@ -780,6 +783,7 @@ class ControllerDriver:
         self.unreachable_reported = False
         self.last_step_t_s = -math.inf
         self.last_target: F64 | None = None
+        self._obstacle_rows: dict[bytes, list[tuple[int, float]]] = {}
 
     # ---- the task layer ----
 
@@ -816,11 +820,19 @@ class ControllerDriver:
     def _human(self, obs: Observation) -> Human:
         from lissom.controller import Human
 
-        shoulder = next((p.a for p in obs.person if p.name == "right_upper_arm"), obs.head)
+        p = obs.person
+        shoulder = p.a[p.index("right_upper_arm")] if "right_upper_arm" in p.names else obs.head
         # The offering hand and forearm hold the object: the gripper must get within
         # centimetres of them, so they are not obstacles for the clearance monitor (the
-        # controller's monitor does not know which link is the gripper).
-        capsules = [(p.a, p.b, p.radius_m) for p in obs.person if not p.offering]
+        # controller's monitor does not know which link is the gripper). Which rows those are
+        # changes once or twice a run: remembered per offering pattern.
+        key = p.offering.tobytes()
+        rows = self._obstacle_rows.get(key)
+        if rows is None:
+            rows = [(int(i), float(p.radius_m[i])) for i in np.flatnonzero(~p.offering)]
+            self._obstacle_rows[key] = rows
+        a, b = p.a, p.b
+        capsules = [(a[i], b[i], r) for i, r in rows]
         return Human(t_s=obs.t_s, head=obs.head, gaze=obs.gaze, shoulder=shoulder, capsules=capsules)
 
     def step(self, obs: Observation) -> Command:
@@ -889,7 +901,7 @@ class ControllerDriver:
                 plan_t1_s=None if plan is None else t,
             )
         )
-        events += self._translate_events(t, cmd.status)
+        events += self._translate_events(t, cmd)
         if cmd.replan_requested and cmd.state in ("stopped", "replanning"):
             # After a stop whose cause cleared, or MaxLoop: the controller asks for a new task.
             # The arm is at rest; give it the current phase's task again.
@@ -970,10 +982,16 @@ class ControllerDriver:
             events=events,
         )
 
-    def _translate_events(self, t_s: float, status: str) -> list[tuple[str, str]]:
+    def _translate_events(self, t_s: float, cmd: ControllerCommand) -> list[tuple[str, str]]:
         """The controller's new log entries as the simulator's events."""
         # The log is a ring buffer; entries are stamped with the cycle's time, so this cycle's
-        # are those after the previous cycle's.
+        # are those after the previous cycle's. Most cycles log nothing: the newest entry tells,
+        # without copying the whole log out.
+        status = cmd.status
+        last = cmd.last_event
+        if last is None or last[0] <= self.last_step_t_s:
+            self.last_step_t_s = t_s
+            return []
         new = [e for e in self.controller.events() if e[0] > self.last_step_t_s]
         self.last_step_t_s = t_s
         out = []

@@ -35,28 +35,64 @@ def segment_distances(p0: F64, p1: F64, q0: F64, q1: F64) -> F64:
     d1 = p1 - p0
     d2 = q1 - q0
     r = p0 - q0
-    a = (d1 * d1).sum(axis=-1)
-    e = (d2 * d2).sum(axis=-1)
-    f = (d2 * r).sum(axis=-1)
-    c = (d1 * r).sum(axis=-1)
-    b = (d1 * d2).sum(axis=-1)
+    # The ufunc's reduce, not ndarray.sum: the same sums without a Python wrapper per call.
+    red = np.add.reduce
+    a = red(d1 * d1, axis=-1)
+    e = red(d2 * d2, axis=-1)
+    f = red(d2 * r, axis=-1)
+    c = red(d1 * r, axis=-1)
+    b = red(d1 * d2, axis=-1)
     tiny = 1e-12
-    s = np.clip((b * f - c * e) / np.maximum(a * e - b * b, tiny), 0.0, 1.0)
+    s = _clip01((b * f - c * e) / np.maximum(a * e - b * b, tiny))
     e_safe = np.maximum(e, tiny)
-    t = np.clip((b * s + f) / e_safe, 0.0, 1.0)
-    s = np.clip((b * t - c) / np.maximum(a, tiny), 0.0, 1.0)
-    t = np.clip((b * s + f) / e_safe, 0.0, 1.0)
+    t = _clip01((b * s + f) / e_safe)
+    s = _clip01((b * t - c) / np.maximum(a, tiny))
+    t = _clip01((b * s + f) / e_safe)
     closest = (r + s[..., None] * d1) - t[..., None] * d2
-    return np.sqrt((closest * closest).sum(axis=-1))
+    return np.sqrt(red(closest * closest, axis=-1))
 
 
 def capsule_distances(a0: F64, a1: F64, ar: F64, b0: F64, b1: F64, br: F64) -> F64:
     """Surface distances (negative when overlapping) between every capsule of set A (``m``) and
     every capsule of set B (``n``): an ``(..., m, n)`` array. Ends ``(..., m, 3)`` and
     ``(..., n, 3)``, radii ``(..., m)`` and ``(..., n)``; leading axes (e.g. one per cycle of
-    a whole run) broadcast."""
-    d = segment_distances(a0[..., :, None, :], a1[..., :, None, :], b0[..., None, :, :], b1[..., None, :, :])
-    return d - ar[..., :, None] - br[..., None, :]
+    a whole run) broadcast.
+
+    The same closest points as :func:`segment_distances`, computed one coordinate at a time:
+    on a whole run's pairs (cycles x robot x body, some 10^5) the ``(..., 3)`` layout spends
+    most of its time in sums over the short last axis; planes of one coordinate each are
+    contiguous and need none. (On a few pairs the extra calls cost more: the camera's check
+    uses :func:`segment_distances`.)
+    """
+    p0 = np.moveaxis(a0[..., :, None, :], -1, 0)
+    p1 = np.moveaxis(a1[..., :, None, :], -1, 0)
+    q0 = np.moveaxis(b0[..., None, :, :], -1, 0)
+    q1 = np.moveaxis(b1[..., None, :, :], -1, 0)
+    d1 = [p1[i] - p0[i] for i in range(3)]
+    d2 = [q1[i] - q0[i] for i in range(3)]
+    r = [p0[i] - q0[i] for i in range(3)]
+    a, e, f, c, b = _dot(d1, d1), _dot(d2, d2), _dot(d2, r), _dot(d1, r), _dot(d1, d2)
+    tiny = 1e-12
+    s = _clip01((b * f - c * e) / np.maximum(a * e - b * b, tiny))
+    e_safe = np.maximum(e, tiny)
+    t = _clip01((b * s + f) / e_safe)
+    s = _clip01((b * t - c) / np.maximum(a, tiny))
+    t = _clip01((b * s + f) / e_safe)
+    closest = [(r[i] + s * d1[i]) - t * d2[i] for i in range(3)]
+    return np.sqrt(_dot(closest, closest)) - ar[..., :, None] - br[..., None, :]
+
+
+def _dot(u: list[F64], v: list[F64]) -> F64:
+    """Dot product of vectors given as their coordinate planes."""
+    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
+
+
+def _clip01(x: F64) -> F64:
+    """``x`` clipped to [0, 1] (``np.clip`` costs more than the two ufuncs), in place when
+    ``x`` is an array (it always is a temporary here) and not a scalar."""
+    if isinstance(x, np.ndarray) and x.ndim:
+        return np.minimum(np.maximum(x, 0.0, out=x), 1.0, out=x)
+    return np.minimum(np.maximum(x, 0.0), 1.0)
 
 
 class RobotCapsules:
@@ -90,3 +126,12 @@ class RobotCapsules:
         poses = self.arm.link_poses(q)[self._index]
         ends = np.einsum("kij,kj->ki", poses[:, :3, :], self._ends)
         return ends[: self._k], ends[self._k :], self.radius
+
+    def at_many(self, qs: F64) -> tuple[F64, F64]:
+        """Capsule ends ``(a, b)``, each ``(n, k, 3)``, at every row of ``qs`` ``(n, dofs)``:
+        one kinematics call per row, the ends of all rows in one product."""
+        if len(qs) == 0:
+            return np.zeros((0, self._k, 3)), np.zeros((0, self._k, 3))
+        poses = np.stack([np.asarray(self.arm.link_poses(q)) for q in qs])[:, self._index]
+        ends = np.einsum("nkij,kj->nki", poses[:, :, :3, :], self._ends)
+        return ends[:, : self._k], ends[:, self._k :]

@@ -7,6 +7,14 @@ constant jerk. Then the grasp check: when the gripper closes with the tool point
 ``GRASP_TOLERANCE_M`` of the object's grasp point, the robot has the object; the person lets go
 ``human.release_delay_s`` later, which is the hand-over time.
 
+Speed (the simulation should run many times faster than real time, see bench/handover_bench.py):
+the person, a closed-form function of time, is computed for blocks of cycles at once
+(:class:`lissom.sim.person.PersonTrack`) and recomputed only when the person lets go or an
+intrusion gets its goal; MjData's arrays are bound once; the log's columns are preallocated
+arrays; the distances to the person are computed for the whole run after the loop. None of
+this changes what is simulated: the events and metrics of every shipped scenario are those of
+the cycle-by-cycle loop this replaced.
+
 Frames: the log and the metrics are in the ``base`` frame (the scenario's robot base frame on
 the floor); the driver sees the ``arm`` frame (see :mod:`lissom.sim.scene`).
 """
@@ -30,12 +38,12 @@ from lissom.sim.drivers import (
     Command,
     Driver,
     Observation,
-    PersonCapsule,
+    PersonCapsules,
     VisionMeasurement,
     make_driver,
 )
 from lissom.sim.geometry import RobotCapsules, capsule_distances, norm
-from lissom.sim.person import Person
+from lissom.sim.person import Person, PersonTrack
 from lissom.sim.scenario import Scenario
 from lissom.sim.scene import ARM_MOUNT_HEIGHT_M, TCP_FROM_FLANGE_M, Scene
 
@@ -49,6 +57,8 @@ GRASP_LOST_M = 0.06
 GRASP_POINT_ABOVE_CENTER_M = 0.02
 # After the driver reports done or aborted, keep simulating this long (the log shows it settle).
 SETTLE_S = 0.5
+# The person is computed at least this many control cycles ahead at a time (see PersonTrack).
+PERSON_BLOCK_CYCLES = 100
 
 ARM_IN_BASE = np.array([0.0, 0.0, ARM_MOUNT_HEIGHT_M])
 
@@ -88,14 +98,6 @@ class RunResult:
     scene: Scene
 
 
-def person_arrays(caps: tuple[PersonCapsule, ...]) -> tuple[F64, F64, F64]:
-    return (
-        np.array([c.a for c in caps]),
-        np.array([c.b for c in caps]),
-        np.array([c.radius_m for c in caps]),
-    )
-
-
 def _to_arm(p: F64) -> F64:
     return p - ARM_IN_BASE
 
@@ -130,15 +132,55 @@ def simulate(
     q_home = getattr(drv, "q_home", None)
     if q_home is None:
         q_home = make_driver("reactive", arm, cycle_s=cycle_s, tcp_from_flange_m=TCP_FROM_FLANGE_M).q_home
+    n_cycles = int(math.floor(run.duration_s / cycle_s + 1e-9)) + 1
     person = Person(scenario.human, run.seed)
     camera = StereoCamera(scenario.vision, run.seed)
     scene = Scene(scenario, person.state(0.0))
     model, data = scene.model, scene.data
+    # The timed part starts here: what follows replaces work the loop did per cycle.
+    wall_start = time.perf_counter()
+    cpu_start = time.thread_time()
+    # The person on the cycles' grid, computed a block of cycles at a time ahead of the loop;
+    # rows are recomputed from the cycle where the person lets go or an intrusion gets its goal
+    # (see PersonTrack). Rows [0, person_filled) are valid.
+    track = PersonTrack.empty(np.arange(n_cycles) * cycle_s)
+    person_filled = 0
     scene.set_robot_state(np.asarray(q_home))
     robot_caps = RobotCapsules(arm, TCP_FROM_FLANGE_M)
     limits = {k: np.asarray(v) for k, v in arm.joint_limits.items()}
+    # MjData's arrays never move: bind the views once instead of wrapping them on every access.
+    qpos, qvel, qacc = data.qpos, data.qvel, data.qacc
+    ctrl, qfrc_applied, qfrc_bias = data.ctrl, data.qfrc_applied, data.qfrc_bias
+    qfrc_constraint, actuator_force = data.qfrc_constraint, data.actuator_force
+    tcp_xpos, tcp_xmat = data.site_xpos[scene.tcp_site], data.site_xmat[scene.tcp_site]
+    velocity_lead_s = scene.velocity_lead_s
+    mass_times_qdd = np.zeros(model.nv)
 
-    n_cycles = int(math.floor(run.duration_s / cycle_s + 1e-9)) + 1
+    # The person in the scene's mocap order and in the arm frame (what the driver sees).
+    person_pos = np.zeros((n_cycles, len(P.CAPSULE_NAMES), 3))
+    person_quat = np.zeros((n_cycles, len(P.CAPSULE_NAMES), 4))
+    person_a = np.zeros_like(track.a)
+    person_b = np.zeros_like(track.b)
+    head_in_arm = np.zeros_like(track.head)
+
+    def fill_person(start: int, stop: int) -> None:
+        person.fill(track, start, stop)
+        person_pos[start:stop], person_quat[start:stop] = scene.person_poses(track, start, stop)
+        np.subtract(track.a[start:stop], ARM_IN_BASE, out=person_a[start:stop])
+        np.subtract(track.b[start:stop], ARM_IN_BASE, out=person_b[start:stop])
+        np.subtract(track.head[start:stop], ARM_IN_BASE, out=head_in_arm[start:stop])
+
+    # The camera's occluders: the person's head and other arm, and the arm's links (not the last
+    # links and the gripper: they are next to the object when grasping).
+    occluding_rows = [
+        i for i, name in enumerate(P.CAPSULE_NAMES) if name.startswith("left") or name == "head"
+    ]
+    n_robot_occluders = len(robot_caps.radius) - 3
+    occluder_r = np.concatenate([track.radius_m[occluding_rows], robot_caps.radius[:n_robot_occluders]])
+    occluder_a = np.zeros((len(occluder_r), 3))
+    occluder_b = np.zeros((len(occluder_r), 3))
+    n_person_occluders = len(occluding_rows)
+
     dofs = arm.dofs
     log: dict[str, Any] = {
         "t_s": np.full(n_cycles, np.nan),
@@ -164,6 +206,27 @@ def simulate(
         "grasped": np.zeros(n_cycles, dtype=bool),
         "events": [],
     }
+    # The log's columns as locals: one store per column and cycle, no dictionary lookups.
+    log_t, log_grasped = log["t_s"], log["grasped"]
+    log_state, log_mode, log_primitive, log_events = (
+        log["state"],
+        log["mode"],
+        log["primitive"],
+        log["events"],
+    )
+    log_q_cmd, log_qd_cmd, log_qdd_cmd, log_jerk_cmd = (
+        log["q_cmd"],
+        log["qd_cmd"],
+        log["qdd_cmd"],
+        log["jerk_cmd"],
+    )
+    log_q, log_qd, log_qdd = log["q_meas"], log["qd_meas"], log["qdd_meas"]
+    log_tau_ext, log_tau_motor, log_tcp = log["tau_ext"], log["tau_motor"], log["tcp_meas"]
+    log_truth, log_estimate, log_measurement = (
+        log["target_truth"],
+        log["target_estimate"],
+        log["target_measurement"],
+    )
     events: list[dict[str, Any]] = []
     pending_scenario_events = sorted(
         _window_edges(scenario.human.distractions, "distraction")
@@ -173,13 +236,6 @@ def simulate(
     )
     cycle_ns = np.zeros(n_cycles)
     cycle_cpu_ns = np.zeros(n_cycles)
-    n_person = len(person.state(0.0).capsules)
-    robot_a = np.zeros((n_cycles, len(robot_caps.radius), 3))
-    robot_b = np.zeros_like(robot_a)
-    person_a = np.zeros((n_cycles, n_person, 3))
-    person_b = np.zeros_like(person_a)
-    person_r = np.zeros((n_cycles, n_person))
-    person_offering = np.zeros((n_cycles, n_person), dtype=bool)
     video = VideoFrames() if record_video else None
     video_period_s = 1.0 / run.video_fps
     next_video_s = 0.0
@@ -197,57 +253,62 @@ def simulate(
     contacts = 0
     contact_steps = 0
     in_contact = False
+    has_intrusions = bool(scenario.human.intrusions)
     intrusion_started: set[int] = set()
     final_state = "executing"
     end_at_s: float | None = None
     last_measurement: F64 | None = None
     tmp_quat = np.zeros(4)
+    grasp_point_offset = np.array([0.0, 0.0, GRASP_POINT_ABOVE_CENTER_M])
+    no_measurements: tuple[VisionMeasurement, ...] = ()
     progress_every = max(1, n_cycles // 100)
-    wall_start = time.perf_counter()
-    cpu_start = time.thread_time()
+    row_events: list[str] = []
+
+    def event(kind: str, detail: str, t_s: float) -> None:
+        events.append({"t_s": round(t_s, 6), "kind": kind, "detail": detail})
+        row_events.append(kind)
+
     k_last = -1
 
     for k in range(n_cycles):
         t = k * cycle_s
-        row_events: list[str] = []
-
-        def event(kind: str, detail: str, t_s: float = t, row: list[str] = row_events) -> None:
-            events.append({"t_s": round(t_s, 6), "kind": kind, "detail": detail})
-            row.append(kind)
+        row_events = []
 
         while pending_scenario_events and pending_scenario_events[0][0] <= t + 1e-9:
             t_e, kind, detail = pending_scenario_events.pop(0)
             event(kind, detail, t_e)
 
         # ---- the person and the object ----
-        intrusion = person.intrusion_index(t)
-        if intrusion is not None and intrusion not in intrusion_started:
-            intrusion_started.add(intrusion)
-            person.set_intrusion_goal(intrusion, scene.tcp_in_base(), t)
-        pstate = person.state(t)
-        scene.set_person(pstate)
+        if k == person_filled:
+            # Blocks grow with the run (each as long as the run so far): few calls, and at most
+            # about half of the rows computed are never used.
+            person_filled = min(k + max(PERSON_BLOCK_CYCLES, k), n_cycles)
+            fill_person(k, person_filled)
+        if has_intrusions:
+            intrusion = person.intrusion_index(t)
+            if intrusion is not None and intrusion not in intrusion_started:
+                intrusion_started.add(intrusion)
+                person.set_intrusion_goal(intrusion, np.array(tcp_xpos), t)
+                fill_person(k, person_filled)
+        scene.set_person_poses(person_pos[k], person_quat[k])
         if released and object_in_tcp is not None and object_quat_rel is not None:
-            rot = scene.tcp_rotation()
-            center = scene.tcp_in_base() + rot @ object_in_tcp
+            rot = tcp_xmat.reshape(3, 3)
+            center = tcp_xpos + rot @ object_in_tcp
             mujoco.mju_mat2Quat(tmp_quat, (rot @ _quat_to_mat(object_quat_rel)).reshape(-1))
             scene.set_object(center, tmp_quat)
         else:
-            center = person.object_center(t)
+            center = track.object_center[k]
             scene.set_object(center)
-        grasp_point = center + np.array([0.0, 0.0, GRASP_POINT_ABOVE_CENTER_M])
+        grasp_point = center + grasp_point_offset
 
         # ---- the camera: capture what is due (occluded by the other arm and the arm's links) ----
         if camera.due(t):
-            occluders = [
-                (c.a, c.b, c.radius_m)
-                for c in pstate.capsules
-                if c.name.startswith("left") or c.name == "head"
-            ]
-            a0, a1, ar = robot_caps.at(data.qpos)
-            # The last links and the gripper are next to the object when grasping; leave them out.
-            occluders += [
-                (a0[i] + ARM_IN_BASE, a1[i] + ARM_IN_BASE, float(ar[i])) for i in range(len(ar) - 3)
-            ]
+            a0, a1, _ = robot_caps.at(qpos)
+            occluder_a[:n_person_occluders] = track.a[k, occluding_rows]
+            occluder_b[:n_person_occluders] = track.b[k, occluding_rows]
+            np.add(a0[:n_robot_occluders], ARM_IN_BASE, out=occluder_a[n_person_occluders:])
+            np.add(a1[:n_robot_occluders], ARM_IN_BASE, out=occluder_b[n_person_occluders:])
+            occluders = (occluder_a, occluder_b, occluder_r)
             while camera.due(t):
                 camera.capture(camera.next_capture_s, center, occluders)
         delivered = camera.deliver(t)
@@ -255,18 +316,21 @@ def simulate(
             last_measurement = delivered[-1].position
 
         # ---- the driver ----
-        person_caps = tuple(
-            PersonCapsule(c.name, _to_arm(c.a), _to_arm(c.b), c.radius_m, c.offering) for c in pstate.capsules
-        )
         obs = Observation(
             t_s=t,
-            q=np.array(data.qpos),
-            qd=np.array(data.qvel),
-            tau_ext=np.array(data.qfrc_constraint),
-            measurements=tuple(VisionMeasurement(m.t_s, _to_arm(m.position)) for m in delivered),
-            head=_to_arm(pstate.head),
-            gaze=pstate.gaze,
-            person=person_caps,
+            q=qpos.copy(),
+            qd=qvel.copy(),
+            tau_ext=qfrc_constraint.copy(),
+            measurements=(
+                tuple(VisionMeasurement(m.t_s, _to_arm(m.position)) for m in delivered)
+                if delivered
+                else no_measurements
+            ),
+            head=head_in_arm[k],
+            gaze=track.gaze[k],
+            person=PersonCapsules(
+                P.CAPSULE_NAMES, person_a[k], person_b[k], track.radius_m, track.offering[k]
+            ),
             grasped=grasped,
             released=released,
         )
@@ -276,7 +340,7 @@ def simulate(
         cycle_cpu_ns[k] = time.thread_time_ns() - c0
         cycle_ns[k] = time.perf_counter_ns() - t0
         for kind, detail in cmd.events:
-            event(kind, detail)
+            event(kind, detail, t)
         final_state = cmd.state
 
         # ---- physics: the cycle's substeps, reference with constant jerk from the last command ----
@@ -288,8 +352,13 @@ def simulate(
         q_refs = prev_q + tau_col * (prev_qd + tau_col * (0.5 * prev_qdd + tau_col * jerk_ref / 6.0))
         qd_refs = prev_qd + tau_col * (prev_qdd + 0.5 * tau_col * jerk_ref)
         qdd_refs = prev_qdd + tau_col * jerk_ref
+        # The servo (Scene.servo, inlined): position actuators aimed ahead by the velocity lead,
+        # plus the model-based feed-forward M qdd_ref + bias.
+        ctrl_refs = q_refs + velocity_lead_s * qd_refs
         for s in range(substeps):
-            scene.servo(q_refs[s], qd_refs[s], qdd_refs[s])
+            ctrl[:] = ctrl_refs[s]
+            mujoco.mj_mulM(model, data, mass_times_qdd, qdd_refs[s])
+            np.add(qfrc_bias, mass_times_qdd, out=qfrc_applied)
             mujoco.mj_step(model, data)
             if data.ncon:
                 n = scene.robot_person_contacts()
@@ -308,7 +377,7 @@ def simulate(
         t_end = t + cycle_s
 
         # ---- the grasp check and the person letting go ----
-        tcp = scene.tcp_in_base()
+        tcp = np.array(tcp_xpos)
         if cmd.gripper_closed and not grasped:
             miss = norm(tcp - grasp_point)
             if miss <= GRASP_TOLERANCE_M:
@@ -333,36 +402,32 @@ def simulate(
             elif grasp_t_s is not None and t_end >= grasp_t_s + scenario.human.release_delay_s:
                 released = True
                 person.release(t_end)
+                fill_person(k + 1, person_filled)
                 handover_time_s = t_end
                 event("release", "the person lets go: hand-over complete", t_end)
 
-        # ---- log ----
-        log["t_s"][k] = t
-        log["state"].append(cmd.state)
-        log["mode"].append(cmd.mode)
-        log["primitive"].append(cmd.primitive)
-        log["q_cmd"][k] = q_new
-        log["qd_cmd"][k] = qd_new
-        log["qdd_cmd"][k] = qdd_new
-        log["jerk_cmd"][k] = np.asarray(cmd.jerk, dtype=float)
-        log["q_meas"][k] = data.qpos
-        log["qd_meas"][k] = data.qvel
-        log["qdd_meas"][k] = data.qacc
-        log["tau_ext"][k] = data.qfrc_constraint
-        log["tau_motor"][k] = data.actuator_force + data.qfrc_applied
-        log["target_truth"][k] = center
+        # ---- log (the distances to the person are computed for the whole run after the loop) ----
+        log_t[k] = t
+        log_state.append(cmd.state)
+        log_mode.append(cmd.mode)
+        log_primitive.append(cmd.primitive)
+        log_q_cmd[k] = q_new
+        log_qd_cmd[k] = qd_new
+        log_qdd_cmd[k] = qdd_new
+        log_jerk_cmd[k] = cmd.jerk
+        log_q[k] = qpos
+        log_qd[k] = qvel
+        log_qdd[k] = qacc
+        log_tau_ext[k] = qfrc_constraint
+        np.add(actuator_force, qfrc_applied, out=log_tau_motor[k])
+        log_truth[k] = center
         if cmd.target_estimate is not None:
-            log["target_estimate"][k] = np.asarray(cmd.target_estimate) + ARM_IN_BASE
+            np.add(cmd.target_estimate, ARM_IN_BASE, out=log_estimate[k])
         if delivered:
-            log["target_measurement"][k] = delivered[-1].position
-        log["tcp_meas"][k] = tcp
-        # The distances to the person are computed for the whole run at once after the loop.
-        robot_a[k], robot_b[k], _ = robot_caps.at(data.qpos)
-        person_a[k], person_b[k], person_r[k] = person_arrays(person_caps)
-        person_offering[k] = [c.offering for c in person_caps]
-        log["looking_away"][k] = person.looking_away(t)
-        log["grasped"][k] = grasped
-        log["events"].append(";".join(row_events))
+            log_measurement[k] = delivered[-1].position
+        log_tcp[k] = tcp
+        log_grasped[k] = grasped
+        log_events.append(";".join(row_events))
         k_last = k
 
         if video is not None and t + 1e-9 >= next_video_s:
@@ -387,16 +452,19 @@ def simulate(
     for key, value in log.items():
         if isinstance(value, np.ndarray):
             log[key] = value[:n]
+    log["looking_away"] = track.looking_away[:n].copy()
     # Surface distances from every robot capsule to every body part, all cycles in one go:
     # (n, robot, person) -> nearest robot capsule per body part -> the body / the offering arm.
+    robot_a, robot_b = robot_caps.at_many(log["q_meas"])
     d = capsule_distances(
-        robot_a[:n], robot_b[:n], robot_caps.radius[None, :], person_a[:n], person_b[:n], person_r[:n]
+        robot_a, robot_b, robot_caps.radius[None, :], person_a[:n], person_b[:n], track.radius_m[None, :]
     ).min(axis=1)
-    offering = person_offering[:n]
+    offering = track.offering[:n]
     log["min_human_distance_m"] = np.where(offering, np.inf, d).min(axis=1)
     hand = np.where(offering, d, np.inf).min(axis=1)
-    # Once the person has let go nothing is offered; the right hand (index 4) stands in.
-    log["min_hand_distance_m"] = np.where(offering.any(axis=1), hand, d[:, 4])
+    # Once the person has let go nothing is offered; the right hand stands in.
+    right_hand = P.CAPSULE_NAMES.index("right_hand")
+    log["min_hand_distance_m"] = np.where(offering.any(axis=1), hand, d[:, right_hand])
     # The timed part ends here: the real-time factor covers the loop and the log's distances.
     wall_s = time.perf_counter() - wall_start
     cpu_s = time.thread_time() - cpu_start

@@ -30,7 +30,7 @@ import numpy.typing as npt
 from lissom import robot
 from lissom.sim import person as P
 from lissom.sim.geometry import norm
-from lissom.sim.person import PersonState
+from lissom.sim.person import PersonState, PersonTrack
 from lissom.sim.scenario import Scenario
 
 __all__ = ["ARM_MOUNT_HEIGHT_M", "TCP_FROM_FLANGE_M", "Scene", "build_mjcf"]
@@ -267,6 +267,15 @@ class Scene:
         self.person_mocap = [(mocap(body), cap) for body, cap, _ in _PERSON_SEGMENTS]
         self._person_ids = np.array([i for i, _ in self.person_mocap])
         self._head_row = [cap for _, cap in self.person_mocap].index("head")
+        # The person's rows of a PersonTrack in mocap order, and the mocap ids as a slice when
+        # they are consecutive (one copy per cycle instead of a gather).
+        self._track_rows = np.array([P.CAPSULE_NAMES.index(cap) for _, cap in self.person_mocap])
+        ids = self._person_ids
+        consecutive = bool((np.diff(ids) == 1).all())
+        self._person_slice = slice(int(ids[0]), int(ids[-1]) + 1) if consecutive else ids
+        # Views into MjData (its arrays never move): no per-access wrapper objects per cycle.
+        self._mocap_pos = self.data.mocap_pos
+        self._mocap_quat = self.data.mocap_quat
         self.object_mocap = mocap("object")
         self.estimate_mocap = mocap("estimate_marker")
         self.measurement_mocap = mocap("measurement_marker")
@@ -299,13 +308,29 @@ class Scene:
         caps = {c.name: c for c in state.capsules}
         a = np.array([caps[name].a for _, name in self.person_mocap])
         b = np.array([caps[name].b for _, name in self.person_mocap])
-        ids = self._person_ids
-        d = self.data
-        d.mocap_pos[ids] = 0.5 * (a + b)
+        pos, quat = self._person_poses(a[None], b[None], state.gaze[None])
+        self.set_person_poses(pos[0], quat[0])
+
+    def person_poses(self, track: PersonTrack, start: int = 0, stop: int | None = None) -> tuple[F64, F64]:
+        """The person's mocap positions ``(n, 8, 3)`` and orientations ``(n, 8, 4)`` for the rows
+        ``start:stop`` of ``track``, in the scene's mocap order (see :meth:`set_person_poses`)."""
+        rows = self._track_rows
+        return self._person_poses(
+            track.a[start:stop, rows], track.b[start:stop, rows], track.gaze[start:stop]
+        )
+
+    def _person_poses(self, a: F64, b: F64, gaze: F64) -> tuple[F64, F64]:
+        pos = 0.5 * (a + b)
         # The head's +z (the nose) points along the gaze; the limbs' +z along their segment.
         direction = b - a
-        direction[self._head_row] = state.gaze
-        d.mocap_quat[ids] = _quats_z_to(direction)
+        direction[:, self._head_row] = gaze
+        quat = _quats_z_to(direction.reshape(-1, 3)).reshape(*direction.shape[:2], 4)
+        return pos, quat
+
+    def set_person_poses(self, pos: F64, quat: F64) -> None:
+        """Move the person's mocap bodies: one row of :meth:`person_poses`."""
+        self._mocap_pos[self._person_slice] = pos
+        self._mocap_quat[self._person_slice] = quat
 
     def set_object(self, center: F64, quat: F64 | None = None) -> None:
         self.data.mocap_pos[self.object_mocap] = center
