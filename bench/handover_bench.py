@@ -11,7 +11,8 @@ else the built-in stand-in), and records per run:
   of the simulating thread (``time.thread_time_ns``): on a shared machine the wall clock's
   tail is the time the OS gave to other processes, the CPU time's tail is the step's own.
 
-Writes ``bench/runs/<date>-handover/{setup.md,raw.csv,summary.md}`` and prints the summary.
+Writes ``bench/runs/<date>-handover/{setup.md,raw.csv,summary.md}`` and prints the summary,
+with the wall and CPU seconds of every run and the machine's load average while it ran.
 
     MUJOCO_GL=egl .venv/bin/python bench/handover_bench.py
     MUJOCO_GL=egl .venv/bin/python bench/handover_bench.py --runs 3 --what quick
@@ -105,6 +106,8 @@ def main() -> None:
                 "contacts": m["robot_human_contacts"],
                 "simulated_s": result.simulated_s,
                 "wall_s": result.wall_s,
+                "cpu_s": result.cpu_s,
+                "load_1min": os.getloadavg()[0],
             }
         )
         for k, (t, wall_ns, cpu_ns) in enumerate(
@@ -127,6 +130,8 @@ def main() -> None:
                 "cpu_realtime_factor",
                 "simulated_s",
                 "wall_s",
+                "cpu_s",
+                "load_1min",
                 "outcome",
                 "handover_time_s",
                 "contacts",
@@ -140,6 +145,8 @@ def main() -> None:
                     f"{r['cpu_realtime_factor']:.3f}",
                     f"{r['simulated_s']:.3f}",
                     f"{r['wall_s']:.4f}",
+                    f"{r['cpu_s']:.4f}",
+                    f"{r['load_1min']:.2f}",
                     r["outcome"],
                     r["handover_time_s"],
                     r["contacts"],
@@ -151,6 +158,10 @@ def main() -> None:
     wall_us = np.array([r[3] for r in rows]) / 1000.0
     cpu_us = np.array([r[4] for r in rows]) / 1000.0
     pw, pc = _pct(wall_us), _pct(cpu_us)
+    wall_total = sum(r["wall_s"] for r in runs)
+    cpu_total = sum(r["cpu_s"] for r in runs)
+    sim_total = sum(r["simulated_s"] for r in runs)
+    loads = np.array([r["load_1min"] for r in runs])
     outcomes = sorted({r["outcome"] for r in runs})
     contacts = sum(r["contacts"] for r in runs)
     (out / "setup.md").write_text(
@@ -178,6 +189,8 @@ Step times are those of `driver.step(observation)` in every control cycle: wall 
 |---|---|---|---|
 | simulated s / wall s | {rtf.min():.1f} | {np.median(rtf):.1f} | {rtf.max():.1f} |
 | simulated s / CPU s of the thread | {cpu_rtf.min():.1f} | {np.median(cpu_rtf):.1f} | {cpu_rtf.max():.1f} |
+
+All {args.runs} runs: {sim_total:.2f} simulated s in {wall_total:.3f} wall s and {cpu_total:.3f} CPU s of the simulating thread; load average (1 min) during the runs {loads.min():.2f}-{loads.max():.2f} on {os.cpu_count()} CPUs (other engineers' builds share the machine: wall time is CPU time plus the time the OS gave to them).
 
 | controller step [us] ({len(rows)} cycles) | p50 | p99 | p99.9 | max |
 |---|---|---|---|---|

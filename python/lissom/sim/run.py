@@ -124,6 +124,7 @@ def simulate(
     substeps = round(cycle_s / run.physics_step_s)
     h = run.physics_step_s
     tau_col = (np.arange(1, substeps + 1) * h)[:, None]
+    half_tau_col = 0.5 * tau_col
     arm = robot.lwr4()
     if isinstance(driver, str):
         drv: Driver = make_driver(driver, arm, cycle_s=cycle_s, tcp_from_flange_m=TCP_FROM_FLANGE_M)
@@ -349,9 +350,10 @@ def simulate(
         qdd_new = np.asarray(cmd.qdd, dtype=float)
         jerk_ref = (qdd_new - prev_qdd) / cycle_s
         # All substeps' references at once: (substeps, dofs).
-        q_refs = prev_q + tau_col * (prev_qd + tau_col * (0.5 * prev_qdd + tau_col * jerk_ref / 6.0))
-        qd_refs = prev_qd + tau_col * (prev_qdd + 0.5 * tau_col * jerk_ref)
-        qdd_refs = prev_qdd + tau_col * jerk_ref
+        tau_jerk = tau_col * jerk_ref
+        q_refs = prev_q + tau_col * (prev_qd + tau_col * (0.5 * prev_qdd + tau_jerk / 6.0))
+        qd_refs = prev_qd + tau_col * (prev_qdd + half_tau_col * jerk_ref)
+        qdd_refs = prev_qdd + tau_jerk
         # The servo (Scene.servo, inlined): position actuators aimed ahead by the velocity lead,
         # plus the model-based feed-forward M qdd_ref + bias.
         ctrl_refs = q_refs + velocity_lead_s * qd_refs
