@@ -47,8 +47,13 @@ def _git() -> str:
         head = subprocess.run(
             ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True, check=True
         ).stdout.strip()
+        # The run directory being written is not a change to the code measured.
         dirty = subprocess.run(
-            ["git", "status", "--porcelain"], cwd=ROOT, capture_output=True, text=True, check=True
+            ["git", "status", "--porcelain", "--", ".", ":!bench/runs"],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            check=True,
         ).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
@@ -63,6 +68,18 @@ def _cpu() -> str:
     except OSError:
         pass
     return platform.processor() or "unknown"
+
+
+def _procs_running() -> int:
+    """Runnable tasks on the machine right now (from /proc/stat; -1 when unknown): the
+    competition for the 2 CPUs at that instant, which a 1-minute load average smooths away."""
+    try:
+        for line in Path("/proc/stat").read_text().splitlines():
+            if line.startswith("procs_running"):
+                return int(line.split()[1])
+    except (OSError, ValueError):
+        pass
+    return -1
 
 
 def _pct(x: np.ndarray) -> dict[str, float]:
@@ -94,6 +111,7 @@ def main() -> None:
     rows: list[tuple[int, int, float, float, float]] = []
     runs = []
     for i in range(args.runs):
+        running = _procs_running()
         result = simulate(scenario, driver)
         m = metrics(result)
         runs.append(
@@ -108,6 +126,7 @@ def main() -> None:
                 "wall_s": result.wall_s,
                 "cpu_s": result.cpu_s,
                 "load_1min": os.getloadavg()[0],
+                "procs_running": running,
             }
         )
         for k, (t, wall_ns, cpu_ns) in enumerate(
@@ -132,6 +151,7 @@ def main() -> None:
                 "wall_s",
                 "cpu_s",
                 "load_1min",
+                "procs_running",
                 "outcome",
                 "handover_time_s",
                 "contacts",
@@ -147,6 +167,7 @@ def main() -> None:
                     f"{r['wall_s']:.4f}",
                     f"{r['cpu_s']:.4f}",
                     f"{r['load_1min']:.2f}",
+                    r["procs_running"],
                     r["outcome"],
                     r["handover_time_s"],
                     r["contacts"],
@@ -162,6 +183,7 @@ def main() -> None:
     cpu_total = sum(r["cpu_s"] for r in runs)
     sim_total = sum(r["simulated_s"] for r in runs)
     loads = np.array([r["load_1min"] for r in runs])
+    running = np.array([r["procs_running"] for r in runs])
     outcomes = sorted({r["outcome"] for r in runs})
     contacts = sum(r["contacts"] for r in runs)
     (out / "setup.md").write_text(
@@ -190,7 +212,7 @@ Step times are those of `driver.step(observation)` in every control cycle: wall 
 | simulated s / wall s | {rtf.min():.1f} | {np.median(rtf):.1f} | {rtf.max():.1f} |
 | simulated s / CPU s of the thread | {cpu_rtf.min():.1f} | {np.median(cpu_rtf):.1f} | {cpu_rtf.max():.1f} |
 
-All {args.runs} runs: {sim_total:.2f} simulated s in {wall_total:.3f} wall s and {cpu_total:.3f} CPU s of the simulating thread; load average (1 min) during the runs {loads.min():.2f}-{loads.max():.2f} on {os.cpu_count()} CPUs (other engineers' builds share the machine: wall time is CPU time plus the time the OS gave to them).
+All {args.runs} runs: {sim_total:.2f} simulated s in {wall_total:.3f} wall s and {cpu_total:.3f} CPU s of the simulating thread; load average (1 min) during the runs {loads.min():.2f}-{loads.max():.2f}, runnable tasks at the start of a run {running.min()}-{running.max()} (median {np.median(running):g}, this process included), on {os.cpu_count()} CPUs (other engineers' builds share the machine: wall time is CPU time plus the time the OS gave to them).
 
 | controller step [us] ({len(rows)} cycles) | p50 | p99 | p99.9 | max |
 |---|---|---|---|---|
