@@ -30,6 +30,7 @@ def cases():
         lambda: tracking.PositionTracker(process_noise=0.1, model="constant_acceleration"),
         "position",
     )
+    yield "position_imm", lambda: tracking.PositionTracker(model="imm"), "position"
     yield "pose_cv", lambda: tracking.PoseTracker(process_noise=0.01, angular_process_noise=0.01), "pose"
 
 
@@ -104,6 +105,15 @@ def main() -> None:
             f"| {case} | {op} | {len(ns)} | {np.median(ns) / 1e3:.2f} | "
             f"{np.percentile(ns, 99) / 1e3:.2f} | {ns.max() / 1e3:.1f} |"
         )
+
+    # The IMM (a bank of three filters) against the single constant-velocity filter, measured
+    # in this process: the ratio of the medians per operation.
+    def median_ns(case: str, op: str) -> float:
+        return float(np.median([r[3] for r in rows if r[0] == case and r[1] == op]))
+
+    lines += ["", "| operation | position_imm / position_cv (medians) |", "|---|---|"]
+    for op in ("update", "update_late", "predict"):
+        lines.append(f"| {op} | {median_ns('position_imm', op) / median_ns('position_cv', op):.2f} |")
     (out / "summary.md").write_text("\n".join(lines) + "\n")
     try:
         rev = subprocess.run(

@@ -257,6 +257,7 @@ def compose_motion(
 
 TRACKER_HISTORY_LEN: Final[int]
 _MotionModel = Literal["constant_velocity", "constant_acceleration"]
+_PositionModel = Literal["constant_velocity", "constant_acceleration", "imm"]
 _TrackStatus = Literal["uninitialized", "tracking", "lost"]
 _Outcome = Literal["initialized", "accepted", "outlier", "too_old"]
 
@@ -266,19 +267,21 @@ class TrackingError(LissomError):
     kind: str
 
 class PositionTracker:
-    """Kalman filter on a target's position (constant velocity or constant acceleration)."""
+    """Kalman filter on a target's position (constant velocity, constant acceleration, or an
+    interacting multiple model bank of them)."""
 
     def __init__(
         self,
         *,
         measurement_noise_m: float = 0.005,
-        process_noise: float = 1.0,
-        model: _MotionModel = "constant_velocity",
+        process_noise: float | None = None,
+        model: _PositionModel = "constant_velocity",
         initial_velocity_std_m_s: float = 1.0,
-        initial_acceleration_std_m_s2: float = 5.0,
+        initial_acceleration_std_m_s2: float | None = None,
         gate_probability: float = 0.9999,
         lost_after_s: float = 0.5,
         restart_after_outliers: int = 3,
+        imm_modes: Sequence[tuple[_MotionModel, float, float]] | None = None,
     ) -> None: ...
     def update(
         self, t_s: float, position: npt.ArrayLike, covariance: npt.ArrayLike | None = None
@@ -286,6 +289,7 @@ class PositionTracker:
     def predict(self, t_s: float) -> tuple[_F64, _F64]: ...
     def predict_state(self, t_s: float) -> tuple[_F64, _F64, _F64]: ...
     def covariance(self, t_s: float) -> _F64: ...
+    def mode_probabilities(self, t_s: float) -> _F64: ...
     def status(self, t_s: float) -> _TrackStatus: ...
     def reset(self) -> None: ...
     @property
@@ -299,7 +303,9 @@ class PositionTracker:
     @property
     def gate_threshold(self) -> float: ...
     @property
-    def model(self) -> _MotionModel: ...
+    def model(self) -> _PositionModel: ...
+    @property
+    def imm_modes(self) -> list[tuple[_MotionModel, float, float]]: ...
     @property
     def state_dim(self) -> int: ...
     @property
@@ -508,6 +514,7 @@ class Controller:
         max_primitive_s: float | None = None,
         measurement_noise_m: float | None = None,
         process_noise: float | None = None,
+        tracker_model: _PositionModel | None = None,
     ) -> None: ...
     def track(self, offset: npt.ArrayLike | None = None, stop_distance_m: float | None = None) -> None: ...
     def plan_waypoints(self, waypoints: npt.ArrayLike, speed_fraction: float = 0.5) -> JointPlan: ...

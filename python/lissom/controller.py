@@ -53,7 +53,9 @@ class ControllerConfig:
     0.3 m, external torque per joint, default 15% of the torque limit) and timeouts (target
     lost after ``target_lost_s`` = 0.3 s, MaxLoop after ``max_suspended_s`` = 5 s suspended or
     ``max_primitive_s`` = 30 s in one primitive). ``measurement_noise_m`` and ``process_noise``
-    configure the object tracker (constant velocity model).
+    configure the object tracker, ``tracker_model`` its motion model (default
+    ``"constant_velocity"``; ``"imm"`` for the bank of :class:`lissom.tracking.PositionTracker`,
+    whose ``process_noise`` is that of its quiet mode).
     """
 
     robot: Arm
@@ -70,6 +72,7 @@ class ControllerConfig:
     max_primitive_s: float | None = None
     measurement_noise_m: float | None = None
     process_noise: float | None = None
+    tracker_model: str | None = None
 
 
 @dataclass
@@ -136,6 +139,7 @@ class Controller:
             max_primitive_s=c.max_primitive_s,
             measurement_noise_m=c.measurement_noise_m,
             process_noise=c.process_noise,
+            tracker_model=c.tracker_model,
         )
 
     def step(self, observation: Observation) -> ControllerCommand:

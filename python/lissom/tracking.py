@@ -17,8 +17,20 @@ newest one is applied at its own time and the later ones are re-applied (up to
 
 Models (process noise is white noise on the highest derivative, discretized exactly):
 
-* ``"constant_velocity"``: state ``[p; v]``, ``process_noise`` in m^2/s^3.
-* ``"constant_acceleration"``: state ``[p; v; a]``, ``process_noise`` in m^2/s^5.
+* ``"constant_velocity"``: state ``[p; v]``, ``process_noise`` in m^2/s^3 (default 1.0).
+* ``"constant_acceleration"``: state ``[p; v; a]``, ``process_noise`` in m^2/s^5 (default 1.0).
+* ``"imm"``: an interacting multiple model bank of such filters, blended by the probability
+  that the target currently moves as each assumes. The default bank is for an object held by
+  a person: a quiet constant velocity (``process_noise``, default 1e-5 m^2/s^3, lasting 60 s on
+  average), a swing with constant acceleration (0.03 m^2/s^5, 20 s) and a jolt with constant
+  velocity (0.3 m^2/s^3, 0.3 s: a stop or a sudden start). ``imm_modes=[(model,
+  process_noise, mean_sojourn_s), ...]`` (2 or 3 modes) replaces it; ``process_noise``, when
+  given, is the first mode's. State and covariance ``[p; v; a]``; ``mode_probabilities(t_s)``
+  tells which mode explains the motion. Outliers are measurements no mode explains.
+
+  One bank for all motions, against one filter tuned per motion (RMSE relative to the
+  per-axis noise on the synthetic trajectories of python/tests/test_tracking.py): still 0.37
+  (0.27), constant velocity 0.37 (0.43), sinusoid 0.73 (0.74), abrupt stop 0.46 (0.79).
 
 :class:`PoseTracker` adds an error-state filter on SO(3) with constant angular velocity
 (``angular_process_noise`` in rad^2/s^3) and gates position and orientation together.
@@ -41,16 +53,18 @@ class PositionTracker(_native.PositionTracker):
     """Kalman filter on a target's position.
 
     Keyword arguments (all optional): ``measurement_noise_m`` (per-axis std, m),
-    ``process_noise`` (spectral density, see the module docs), ``model``,
-    ``initial_velocity_std_m_s``, ``initial_acceleration_std_m_s2``, ``gate_probability``
+    ``process_noise`` (spectral density, see the module docs), ``model``, ``imm_modes``,
+    ``initial_velocity_std_m_s``, ``initial_acceleration_std_m_s2`` (default 5 m/s^2, 1 m/s^2
+    for ``"imm"``), ``gate_probability``
     (probability a good measurement passes the chi-square gate; 1 disables it),
     ``lost_after_s`` and ``restart_after_outliers`` (restart from the newest measurement after
     that many in a row are gated out, e.g. after an abrupt stop; 0 never).
 
     Methods: ``update(t_s, position, covariance=None) -> bool``, ``predict(t_s) -> (p, v)``,
-    ``predict_state(t_s) -> (p, v, a)``, ``covariance(t_s)``, ``status(t_s)``, ``reset()``.
-    Attributes: ``last_outcome``, ``last_mahalanobis2``, ``last_accepted_s``, ``counts``,
-    ``gate_threshold``, ``model``, ``state_dim``.
+    ``predict_state(t_s) -> (p, v, a)``, ``covariance(t_s)``, ``mode_probabilities(t_s)``,
+    ``status(t_s)``, ``reset()``. Attributes: ``last_outcome``, ``last_mahalanobis2`` (for
+    ``"imm"`` the smallest over its modes), ``last_accepted_s``, ``counts``,
+    ``gate_threshold``, ``model``, ``imm_modes``, ``state_dim``.
     """
 
     __slots__ = ()

@@ -69,3 +69,28 @@ def test_joint_guard_turns_toward_a_reference_coming_back(driver: ReactiveDriver
     assert highest < q0[3] + 0.03
     assert errors[-1] < 0.05 * max(errors)
     assert abs(d.cmd_qd[3] - ref_v[3]) < 0.02
+
+
+@pytest.mark.parametrize("scenario", ["nominal", "intrusion"])
+def test_imm_estimate_tracks_the_hand_better_than_constant_velocity(scenario: str) -> None:
+    """The built-in driver's default estimator (the IMM bank) against one constant-velocity
+    filter, in the simulated hand-over: lower RMS error of the estimate while tracking."""
+    pytest.importorskip("mujoco")
+    from dataclasses import replace
+
+    from lissom.sim.drivers import DriverConfig
+    from lissom.sim.metrics import metrics
+    from lissom.sim.run import simulate
+    from lissom.sim.scenario import shipped_scenario
+    from lissom.sim.scene import TCP_FROM_FLANGE_M
+
+    errors = {}
+    for model in ("imm", "constant_velocity"):
+        config = replace(DriverConfig(), estimator_model=model)
+        drv = ReactiveDriver(robot.lwr4(), cycle_s=0.01, tcp_from_flange_m=TCP_FROM_FLANGE_M, config=config)
+        m = metrics(simulate(shipped_scenario(scenario), drv))
+        assert m["outcome"] == "handed_over"
+        errors[model] = m["tracking_error_m"]["rms"]
+    imm_mm, cv_mm = errors["imm"] * 1000, errors["constant_velocity"] * 1000
+    print(f"\n{scenario}: estimate RMS error IMM {imm_mm:.1f} mm, constant velocity {cv_mm:.1f} mm")
+    assert errors["imm"] < 0.97 * errors["constant_velocity"]

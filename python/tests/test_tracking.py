@@ -4,6 +4,21 @@ Measurements come at a nominal 20 Hz with +-5 ms jitter, 10 % dropouts, 3 % outl
 (15-30 cm off), 5 mm Gaussian noise per axis, and every fourth one delivered late (after the
 next one). RMSE is of the filtered position at the capture times after a 1 s warm-up,
 relative to the per-axis noise. Runs per scenario come from LISSOM_TRACKING_TRIALS.
+
+The trajectories (10 s each, from (0.5, 0.1, 1.0) m):
+
+* still;
+* constant velocity (0.2, -0.1, 0.05) m/s (0.23 m/s);
+* sinusoidal: amplitude (0.1, 0.05, 0.08) m at 0.25 Hz, all axes in phase (peak speed
+  0.22 m/s, peak acceleration 0.34 m/s^2, peak jerk 0.53 m/s^3): a person swaying an object;
+* abrupt stop: (0.3, 0, -0.1) m/s (0.32 m/s), at rest from 3 s on.
+
+Measured RMSE / noise (10 runs each): one filter tuned per trajectory (``SCENARIOS``) 0.27,
+0.43, 0.74, 0.79; the IMM with its default bank for all four 0.37, 0.37, 0.73, 0.46. The
+sinusoid is at the limit of polynomial motion models: the best single constant-velocity or
+constant-acceleration filter over its process noise reaches 0.73 (constant acceleration,
+0.03 m^2/s^5), a constant-jerk prototype 0.70; at 20 Hz and 5 mm a filter that follows
+0.34 m/s^2 of varying acceleration averages over too few measurements to do better.
 """
 
 from __future__ import annotations
@@ -60,6 +75,12 @@ SCENARIOS = {
     "abrupt_stop": dict(model="constant_velocity", process_noise=1e-2),
 }
 RMSE_LIMIT = {"still": 0.3, "constant_velocity": 0.5, "sinusoidal": 0.8, "abrupt_stop": 0.85}
+# The IMM, one configuration (the default bank) for all four; measured 0.37, 0.37, 0.73, 0.46.
+IMM = dict(model="imm")
+IMM_RMSE_LIMIT = {"still": 0.42, "constant_velocity": 0.42, "sinusoidal": 0.78, "abrupt_stop": 0.52}
+# The abrupt stop's velocity jumps at 3 s: no causal filter that is sure of the motion before
+# it can be consistent at the jump, so the NEES skips the 0.2 s after it (the RMSE does not).
+STOP_S = 3.0
 
 
 def measurements(kind: str, seed: int, duration_s: float = 10.0):
@@ -84,9 +105,9 @@ def measurements(kind: str, seed: int, duration_s: float = 10.0):
     return out
 
 
-def run_scenario(kind: str, seed: int):
+def run_scenario(kind: str, seed: int, config: dict | None = None):
     tracker = tracking.PositionTracker(
-        measurement_noise_m=SIGMA_M, initial_velocity_std_m_s=0.5, **SCENARIOS[kind]
+        measurement_noise_m=SIGMA_M, initial_velocity_std_m_s=0.5, **(config or SCENARIOS[kind])
     )
     errors, nees, n_outliers, n_outliers_rejected, n_good_rejected = [], [], 0, 0, 0
     t_newest = -1.0
@@ -103,6 +124,8 @@ def run_scenario(kind: str, seed: int):
             p_true, v_true = truth(kind, t)
             p, v = tracker.predict(t)
             errors.append(p - p_true)
+            if kind == "abrupt_stop" and STOP_S <= t < STOP_S + 0.2:
+                continue
             cov = tracker.covariance(t)[:6, :6]
             e = np.concatenate([p - p_true, v - v_true])
             nees.append(float(e @ np.linalg.solve(cov, e)))
@@ -110,24 +133,61 @@ def run_scenario(kind: str, seed: int):
     return rmse_ratio, float(np.mean(nees)), n_outliers, n_outliers_rejected, n_good_rejected
 
 
-@pytest.mark.parametrize("kind", list(SCENARIOS))
-def test_scenario_accuracy_and_gating(kind: str) -> None:
-    results = [run_scenario(kind, seed) for seed in range(N_TRIALS)]
+def check_scenario(kind: str, config: dict | None, limit: float) -> float:
+    results = [run_scenario(kind, seed, config) for seed in range(N_TRIALS)]
     rmse = np.mean([r[0] for r in results])
     mean_nees = np.mean([r[1] for r in results])
     n_out = sum(r[2] for r in results)
     n_rej = sum(r[3] for r in results)
     n_good_rej = sum(r[4] for r in results)
     print(
-        f"\n{kind}: RMSE/noise {rmse:.3f}, mean NEES {mean_nees:.2f} (dof 6), "
-        f"outliers rejected {n_rej}/{n_out}, good measurements rejected {n_good_rej}"
+        f"\n{kind} ({(config or SCENARIOS[kind])['model']}): RMSE/noise {rmse:.3f}, mean NEES "
+        f"{mean_nees:.2f} (dof 6), outliers rejected {n_rej}/{n_out}, good measurements "
+        f"rejected {n_good_rej}"
     )
-    assert rmse < RMSE_LIMIT[kind]
+    assert rmse < limit
     assert n_rej == n_out
     # Deterministic motions are not draws from the model: the filter must not be
     # over-confident (NEES far above dof), though it may be conservative.
     assert mean_nees < 2.0 * 6
     assert n_good_rej <= 0.01 * N_TRIALS * 200
+    return float(rmse)
+
+
+@pytest.mark.parametrize("kind", list(SCENARIOS))
+def test_scenario_accuracy_and_gating(kind: str) -> None:
+    check_scenario(kind, None, RMSE_LIMIT[kind])
+
+
+@pytest.mark.parametrize("kind", list(SCENARIOS))
+def test_imm_one_configuration_for_every_scenario(kind: str) -> None:
+    rmse = check_scenario(kind, IMM, IMM_RMSE_LIMIT[kind])
+    if kind == "abrupt_stop":
+        # The point of the bank: the stop costs far less than with the best single filter.
+        single = np.mean([run_scenario(kind, seed)[0] for seed in range(N_TRIALS)])
+        assert rmse < 0.7 * single
+
+
+def test_imm_mode_probabilities_follow_the_motion() -> None:
+    tracker = tracking.PositionTracker(measurement_noise_m=SIGMA_M, **IMM)
+    assert [m[0] for m in tracker.imm_modes] == [
+        "constant_velocity",
+        "constant_acceleration",
+        "constant_velocity",
+    ]
+    rng = np.random.default_rng(3)
+    quiet, jolt = [], []
+    for k in range(121):
+        t = 0.05 * k
+        p, _ = truth("abrupt_stop", t)
+        tracker.update(t, p + rng.normal(0.0, SIGMA_M, 3))
+        mu = tracker.mode_probabilities(t)
+        assert mu.shape == (3,) and abs(mu.sum() - 1.0) < 1e-12
+        quiet.append(mu[0])
+        jolt.append(mu[2])
+    # Gliding (2-3 s) and resting (5-6 s): the quiet mode; right after the stop: the jolt mode.
+    assert min(quiet[40:60]) > 0.8 and min(quiet[100:]) > 0.8
+    assert max(jolt[60:66]) > 0.5
 
 
 def sample_model_run(
@@ -269,6 +329,10 @@ def test_late_measurement_equals_in_order_and_too_old_is_rejected() -> None:
         (dict(lost_after_s=0.0), "lost_after_s"),
         (dict(gate_probability=1.5), "gate_probability"),
         (dict(model="constant_jerk"), "model"),
+        (dict(model="imm", imm_modes=[("constant_velocity", 1e-3, 1.0)]), "imm_modes"),
+        (dict(imm_modes=[("constant_velocity", 1e-3, 1.0)] * 2), "imm_modes"),
+        (dict(model="imm", imm_modes=[("constant_velocity", 1e-3, 0.0)] * 2), "imm_modes.mean_sojourn_s"),
+        (dict(model="imm", imm_modes=[("constant_velocity", -1.0, 1.0)] * 2), "imm_modes.process_noise"),
     ],
 )
 def test_bad_configuration_names_the_argument(kwargs: dict, field: str) -> None:
@@ -277,6 +341,12 @@ def test_bad_configuration_names_the_argument(kwargs: dict, field: str) -> None:
     assert info.value.field == field
     assert field in str(info.value)
     assert isinstance(info.value, ValueError)
+
+
+def test_pose_tracker_has_no_imm() -> None:
+    with pytest.raises(lissom.InvalidInputError) as info:
+        tracking.PoseTracker(model="imm")
+    assert info.value.field == "model"
 
 
 def test_bad_measurements_name_the_argument() -> None:

@@ -19,6 +19,7 @@ use pyo3::types::{PyDict, PyList};
 use crate::errors::invalid_input;
 use crate::frames::{invalid, read_vec3};
 use crate::robot::PyRobotModel;
+use lissom_tracking::PositionTrackerConfig;
 
 fn read_vector(py: Python<'_>, field: &str, obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<f64>> {
     let v: Vec<f64> = obj
@@ -204,7 +205,7 @@ impl PyController {
     #[pyo3(signature = (robot, q0, cycle_s=0.01, *, cartesian_velocity_max_m_s=None, cartesian_acceleration_max_m_s2=None,
         cartesian_jerk_max_m_s3=None, stop_clearance_m=None, slow_clearance_m=None, external_torque_n_m=None,
         target_lost_s=None, max_suspended_s=None, max_primitive_s=None, measurement_noise_m=None,
-        process_noise=None))]
+        process_noise=None, tracker_model=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -222,6 +223,7 @@ impl PyController {
         max_primitive_s: Option<f64>,
         measurement_noise_m: Option<f64>,
         process_noise: Option<f64>,
+        tracker_model: Option<&str>,
     ) -> PyResult<Self> {
         let model = robot.model().clone();
         let n = model.dofs();
@@ -241,6 +243,16 @@ impl PyController {
         set(&mut c.tracker.lost_after_s, target_lost_s);
         set(&mut c.timeouts.max_suspended_s, max_suspended_s);
         set(&mut c.timeouts.max_primitive_s, max_primitive_s);
+        if let Some(name) = tracker_model {
+            // The model's own defaults (such as the IMM's initial acceleration), the
+            // controller's lost timeout.
+            let model = crate::tracking::parse_model(py, name)?;
+            let t = c.tracker;
+            c.tracker = PositionTrackerConfig {
+                lost_after_s: t.lost_after_s,
+                ..PositionTrackerConfig::new(model, t.measurement_noise_m, t.process_noise)
+            };
+        }
         set(&mut c.tracker.measurement_noise_m, measurement_noise_m);
         set(&mut c.tracker.process_noise, process_noise);
         if let Some(t) = external_torque_n_m {

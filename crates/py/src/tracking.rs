@@ -5,8 +5,9 @@
 //! `InvalidInputError` naming the argument and value; asking for an estimate before any
 //! measurement, or before the oldest kept state, raises `TrackingError`.
 use lissom_tracking::{
-    MotionModel, PoseTracker as RustPoseTracker, PoseTrackerConfig, PositionTracker as RustPositionTracker,
-    PositionTrackerConfig, TrackStatus, TrackingError as RustTrackingError, UpdateCounts, UpdateOutcome,
+    ImmConfig, ImmMode, MotionModel, PoseTracker as RustPoseTracker, PoseTrackerConfig,
+    PositionTracker as RustPositionTracker, PositionTrackerConfig, TrackStatus,
+    TrackingError as RustTrackingError, UpdateCounts, UpdateOutcome,
 };
 use nalgebra::Matrix3;
 use numpy::{PyArray1, PyArray2};
@@ -31,6 +32,9 @@ fn tracking_error(py: Python<'_>, e: &RustTrackingError) -> PyErr {
         RustTrackingError::OutOfRange { name, value, .. } => (name, value),
         RustTrackingError::NotPositiveDefinite { name, value } => (name, value),
         RustTrackingError::NotARotation { name, value } => (name, value),
+        RustTrackingError::UnsupportedModel { name, .. } => {
+            return invalid_input(py, e.to_string(), Some(name), None, None);
+        }
         _ => {
             let kind = match e {
                 RustTrackingError::NotInitialized => "not_initialized",
@@ -46,14 +50,15 @@ fn tracking_error(py: Python<'_>, e: &RustTrackingError) -> PyErr {
     invalid_input(py, e.to_string(), Some(field), None, Some(value))
 }
 
-fn parse_model(py: Python<'_>, model: &str) -> PyResult<MotionModel> {
+pub(crate) fn parse_model(py: Python<'_>, model: &str) -> PyResult<MotionModel> {
     match model {
         "constant_velocity" => Ok(MotionModel::ConstantVelocity),
         "constant_acceleration" => Ok(MotionModel::ConstantAcceleration),
+        "imm" => Ok(MotionModel::Imm),
         other => Err(invalid(
             py,
             "model",
-            format!("model must be 'constant_velocity' or 'constant_acceleration', got {other:?}"),
+            format!("model must be 'constant_velocity', 'constant_acceleration' or 'imm', got {other:?}"),
         )),
     }
 }
@@ -62,7 +67,27 @@ fn model_name(model: MotionModel) -> &'static str {
     match model {
         MotionModel::ConstantVelocity => "constant_velocity",
         MotionModel::ConstantAcceleration => "constant_acceleration",
+        MotionModel::Imm => "imm",
     }
+}
+
+/// Process noise of a single model when none is given, and of the IMM's quiet mode.
+const DEFAULT_PROCESS_NOISE: f64 = 1.0;
+const DEFAULT_IMM_QUIET_PROCESS_NOISE: f64 = 1e-5;
+
+/// The IMM bank from `[(model, process_noise, mean_sojourn_s), ...]`.
+fn parse_imm_modes(py: Python<'_>, modes: &[(String, f64, f64)]) -> PyResult<ImmConfig> {
+    let mut out = Vec::with_capacity(modes.len());
+    for (model, process_noise, mean_sojourn_s) in modes {
+        let model = match parse_model(py, model)? {
+            MotionModel::Imm => {
+                return Err(invalid(py, "imm_modes", "an IMM mode cannot itself be 'imm'".into()));
+            }
+            m => m,
+        };
+        out.push(ImmMode { model, process_noise: *process_noise, mean_sojourn_s: *mean_sojourn_s });
+    }
+    ImmConfig::new(&out).map_err(|e| tracking_error(py, &e))
 }
 
 fn status_name(status: TrackStatus) -> &'static str {
@@ -123,24 +148,47 @@ fn counts_dict(py: Python<'_>, c: UpdateCounts) -> PyResult<Bound<'_, pyo3::type
 fn position_config(
     py: Python<'_>,
     measurement_noise_m: f64,
-    process_noise: f64,
+    process_noise: Option<f64>,
     model: &str,
     initial_velocity_std_m_s: f64,
-    initial_acceleration_std_m_s2: f64,
+    initial_acceleration_std_m_s2: Option<f64>,
     gate_probability: f64,
     lost_after_s: f64,
     restart_after_outliers: u32,
+    imm_modes: Option<Vec<(String, f64, f64)>>,
 ) -> PyResult<PositionTrackerConfig> {
-    let mut config = PositionTrackerConfig::new(parse_model(py, model)?, measurement_noise_m, process_noise);
+    let model = parse_model(py, model)?;
+    if imm_modes.is_some() && model != MotionModel::Imm {
+        return Err(invalid(py, "imm_modes", "imm_modes needs model='imm'".into()));
+    }
+    let imm = match &imm_modes {
+        Some(modes) => Some(parse_imm_modes(py, modes)?),
+        None => None,
+    };
+    // The IMM's quiet mode: process_noise when given, else the given bank's first mode, else
+    // the default bank's.
+    let process_noise = match (process_noise, &imm) {
+        (Some(q), _) => q,
+        (None, Some(bank)) => bank.modes()[0].process_noise,
+        (None, None) if model == MotionModel::Imm => DEFAULT_IMM_QUIET_PROCESS_NOISE,
+        (None, None) => DEFAULT_PROCESS_NOISE,
+    };
+    let mut config = PositionTrackerConfig::new(model, measurement_noise_m, process_noise);
+    if let Some(bank) = imm {
+        config.imm = bank;
+    }
     config.initial_velocity_std_m_s = initial_velocity_std_m_s;
-    config.initial_acceleration_std_m_s2 = initial_acceleration_std_m_s2;
+    if let Some(a) = initial_acceleration_std_m_s2 {
+        config.initial_acceleration_std_m_s2 = a;
+    }
     config.gate_probability = gate_probability;
     config.lost_after_s = lost_after_s;
     config.restart_after_outliers = restart_after_outliers;
     Ok(config)
 }
 
-/// Kalman filter on an object's position (constant velocity or constant acceleration).
+/// Kalman filter on an object's position (constant velocity, constant acceleration, or an
+/// interacting multiple model bank of them).
 #[pyclass(module = "lissom._native", name = "PositionTracker", subclass)]
 pub struct PyPositionTracker {
     inner: Box<RustPositionTracker>,
@@ -150,21 +198,22 @@ pub struct PyPositionTracker {
 impl PyPositionTracker {
     #[new]
     #[pyo3(signature = (
-        *, measurement_noise_m=0.005, process_noise=1.0, model="constant_velocity",
-        initial_velocity_std_m_s=1.0, initial_acceleration_std_m_s2=5.0, gate_probability=0.9999,
-        lost_after_s=0.5, restart_after_outliers=3
+        *, measurement_noise_m=0.005, process_noise=None, model="constant_velocity",
+        initial_velocity_std_m_s=1.0, initial_acceleration_std_m_s2=None, gate_probability=0.9999,
+        lost_after_s=0.5, restart_after_outliers=3, imm_modes=None
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         measurement_noise_m: f64,
-        process_noise: f64,
+        process_noise: Option<f64>,
         model: &str,
         initial_velocity_std_m_s: f64,
-        initial_acceleration_std_m_s2: f64,
+        initial_acceleration_std_m_s2: Option<f64>,
         gate_probability: f64,
         lost_after_s: f64,
         restart_after_outliers: u32,
+        imm_modes: Option<Vec<(String, f64, f64)>>,
     ) -> PyResult<Self> {
         let config = position_config(
             py,
@@ -176,6 +225,7 @@ impl PyPositionTracker {
             gate_probability,
             lost_after_s,
             restart_after_outliers,
+            imm_modes,
         )?;
         let inner = RustPositionTracker::new(config).map_err(|e| tracking_error(py, &e))?;
         Ok(Self { inner: Box::new(inner) })
@@ -221,11 +271,38 @@ impl PyPositionTracker {
         ))
     }
 
-    /// Covariance of the state [p; v] (6, 6) or [p; v; a] (9, 9) at `t_s`.
+    /// Covariance of the state [p; v] (6, 6) or [p; v; a] (9, 9, also for 'imm') at `t_s`.
     fn covariance<'py>(&self, py: Python<'py>, t_s: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let e = self.inner.predict(t_s).map_err(|e| tracking_error(py, &e))?;
         let n = self.inner.config().model.state_dim();
         Ok(mat_array(py, &e.covariance, n, n))
+    }
+
+    /// Probability of each IMM mode at `t_s` (numpy, one per mode of `imm_modes`); `[1.0]`
+    /// for a single model.
+    fn mode_probabilities<'py>(&self, py: Python<'py>, t_s: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let mu = self.inner.mode_probabilities(t_s).map_err(|e| tracking_error(py, &e))?;
+        let n = if self.inner.config().model == MotionModel::Imm {
+            self.inner.config().imm.modes().len()
+        } else {
+            1
+        };
+        Ok(PyArray1::from_slice(py, &mu[..n]))
+    }
+
+    /// The IMM bank as run: `[(model, process_noise, mean_sojourn_s), ...]` (empty for a
+    /// single model).
+    #[getter]
+    fn imm_modes(&self) -> Vec<(&'static str, f64, f64)> {
+        let c = self.inner.config();
+        if c.model != MotionModel::Imm {
+            return Vec::new();
+        }
+        c.imm_bank()
+            .modes()
+            .iter()
+            .map(|m| (model_name(m.model), m.process_noise, m.mean_sojourn_s))
+            .collect()
     }
 
     /// 'uninitialized', 'tracking' or 'lost' at `t_s`.
@@ -340,13 +417,14 @@ impl PyPoseTracker {
         let position = position_config(
             py,
             measurement_noise_m,
-            process_noise,
+            Some(process_noise),
             model,
             initial_velocity_std_m_s,
-            initial_acceleration_std_m_s2,
+            Some(initial_acceleration_std_m_s2),
             gate_probability,
             lost_after_s,
             restart_after_outliers,
+            None,
         )?;
         let mut config = PoseTrackerConfig::new(position, measurement_noise_rad, angular_process_noise);
         config.initial_angular_velocity_std_rad_s = initial_angular_velocity_std_rad_s;

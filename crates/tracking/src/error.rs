@@ -44,6 +44,15 @@ pub enum TrackingError {
         /// max |R^T R - I| or |det R - 1|.
         value: Real,
     },
+    /// A setting names a model the component cannot run (an IMM inside an IMM, an IMM in a
+    /// pose tracker).
+    #[error("`{name}` is not supported here: {expected}")]
+    UnsupportedModel {
+        /// The argument.
+        name: &'static str,
+        /// What is supported, in words.
+        expected: &'static str,
+    },
     /// The tracker has had no measurement yet, so there is nothing to predict from.
     #[error("the tracker has no estimate yet: give it a measurement first")]
     NotInitialized,

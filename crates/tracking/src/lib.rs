@@ -2,7 +2,9 @@
 //! late measurements, such as 20 Hz stereo vision with latency and dropouts.
 //!
 //! * [`PositionTracker`]: constant-velocity or constant-acceleration model, exact
-//!   discretization for any time step ([`MotionModel`]).
+//!   discretization for any time step ([`MotionModel`]), or an interacting multiple model
+//!   bank of them ([`MotionModel::Imm`], [`ImmConfig`]) for targets that alternate between
+//!   resting, gliding, swaying and stopping.
 //! * [`PoseTracker`]: the position filter plus an error-state filter on SO(3) with constant
 //!   angular velocity; [`PoseEstimate::frame_motion`] feeds the moving-frame composition of
 //!   `lissom-frames` (control mode 2).
@@ -22,12 +24,14 @@
 
 mod error;
 pub mod gate;
+pub mod imm;
 mod orientation;
 mod position;
 mod timeline;
 mod tracker;
 
 pub use error::TrackingError;
+pub use imm::{ImmConfig, ImmMode, IMM_MAX_MODES};
 pub use lissom_math::Real;
 pub use orientation::OrientationMeasurement;
 /// Covariance of the 9-state position filter `[p; v; a]`.

@@ -2,6 +2,7 @@
 //! measurement, tracking, lost, re-acquisition) and the estimates they return.
 use crate::error::{check_finite, check_non_negative, check_positive, TrackingError};
 use crate::gate::chi_square_quantile;
+use crate::imm::{ImmConfig, ImmState, IMM_MAX_MODES};
 use crate::orientation::{OrientationMeasurement, OrientationState};
 use crate::position::{Correction, Cov9, PositionMeasurement, PositionState};
 use crate::timeline::{Filter, Insertion, Timeline};
@@ -19,14 +20,19 @@ pub enum MotionModel {
     ConstantVelocity,
     /// Constant acceleration driven by white jerk noise (`process_noise` in m^2/s^5).
     ConstantAcceleration,
+    /// An interacting multiple model bank ([`ImmConfig`], `PositionTrackerConfig::imm`) of
+    /// constant-velocity and constant-acceleration filters; `process_noise` is its first,
+    /// quiet mode's (m^2/s^3 for the default bank's constant velocity). See [`crate::imm`].
+    Imm,
 }
 
 impl MotionModel {
-    /// Number of modelled derivatives including position (2 or 3).
+    /// Number of modelled derivatives including position (2 or 3; 3 for the IMM, whose
+    /// estimate has the acceleration of its constant-acceleration modes).
     pub fn order(self) -> usize {
         match self {
             Self::ConstantVelocity => 2,
-            Self::ConstantAcceleration => 3,
+            Self::ConstantAcceleration | Self::Imm => 3,
         }
     }
 
@@ -102,22 +108,32 @@ pub struct PositionTrackerConfig {
     /// newest one (the target moved in a way the model did not expect, such as an abrupt
     /// stop, and would otherwise be rejected until lost); 0 never restarts early.
     pub restart_after_outliers: u32,
+    /// The bank of [`MotionModel::Imm`] (unused by the single models). Its first mode's
+    /// process noise is replaced by `process_noise`.
+    pub imm: ImmConfig,
 }
 
 impl PositionTrackerConfig {
     /// A configuration with the given model and noise levels, and: initial velocity std
-    /// 1 m/s, initial acceleration std 5 m/s^2, gate probability 0.9999, lost after 0.5 s,
-    /// restart after 3 consecutive outliers.
+    /// 1 m/s, initial acceleration std 5 m/s^2 (1 m/s^2 for the IMM), gate probability 0.9999,
+    /// lost after 0.5 s, restart after 3 consecutive outliers, and the IMM bank
+    /// [`ImmConfig::hand_held`].
+    ///
+    /// Why the IMM starts with less acceleration: its constant-acceleration mode, started
+    /// loose, fits the first few noisy measurements after a dropout with a large acceleration,
+    /// wins the mode probability by chance and extrapolates it (seen in the simulated hand-over
+    /// as 16 cm of error at the control time); 1 m/s^2 is a brisk hand.
     pub fn new(model: MotionModel, measurement_noise_m: Real, process_noise: Real) -> Self {
         Self {
             model,
             measurement_noise_m,
             process_noise,
             initial_velocity_std_m_s: 1.0,
-            initial_acceleration_std_m_s2: 5.0,
+            initial_acceleration_std_m_s2: if model == MotionModel::Imm { 1.0 } else { 5.0 },
             gate_probability: 0.9999,
             lost_after_s: 0.5,
             restart_after_outliers: 3,
+            imm: ImmConfig::hand_held(process_noise),
         }
     }
 
@@ -128,7 +144,15 @@ impl PositionTrackerConfig {
         check_non_negative("initial_acceleration_std_m_s2", self.initial_acceleration_std_m_s2)?;
         check_positive("lost_after_s", self.lost_after_s)?;
         check_finite("gate_probability", &[self.gate_probability])?;
+        if self.model == MotionModel::Imm {
+            self.imm.validate()?;
+        }
         Ok(())
+    }
+
+    /// The IMM bank as the tracker runs it: `imm` with `process_noise` in its first mode.
+    pub fn imm_bank(&self) -> ImmConfig {
+        self.imm.with_quiet_process_noise(self.process_noise)
     }
 }
 
@@ -261,6 +285,22 @@ impl Filter for PositionState {
     }
 }
 
+impl Filter for ImmState {
+    type Measurement = PositionMeasurement;
+    fn time_s(&self) -> Real {
+        self.t_s
+    }
+    fn measurement_time_s(m: &PositionMeasurement) -> Real {
+        m.t_s
+    }
+    fn predicted(&self, t_s: Real) -> Self {
+        ImmState::predicted(self, t_s)
+    }
+    fn corrected(&self, m: &PositionMeasurement, gate2: Real) -> Result<Correction<Self>, TrackingError> {
+        ImmState::corrected(self, m, gate2)
+    }
+}
+
 /// A position estimate at one time.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PositionEstimate {
@@ -298,18 +338,47 @@ impl PositionEstimate {
 ///
 /// Measurements carry their capture time; [`PositionTracker::predict`] gives the estimate at
 /// any later time (the control time), and at earlier times back to the oldest kept state.
+/// With [`MotionModel::Imm`] it is a bank of filters blended by mode probability
+/// ([`crate::imm`]); the estimate is the bank's combined mean and covariance.
 /// Nothing allocates; the whole tracker is a fixed-size value.
 #[derive(Clone, Copy)]
 pub struct PositionTracker {
     config: PositionTrackerConfig,
-    core: Core<PositionState>,
+    core: PositionCore,
+}
+
+/// The lifecycle of a single-model filter or of an IMM bank.
+#[derive(Clone, Copy)]
+#[allow(clippy::large_enum_variant)] // both live inside the tracker, never moved per cycle
+enum PositionCore {
+    Single(Core<PositionState>),
+    Imm(Core<ImmState>),
+}
+
+impl PositionCore {
+    fn new(gate2: Real, config: &PositionTrackerConfig) -> Self {
+        match config.model {
+            MotionModel::Imm => Self::Imm(Core::new(gate2, config)),
+            _ => Self::Single(Core::new(gate2, config)),
+        }
+    }
+}
+
+/// `$body` with `$core` bound to the tracker's core, whichever filter it runs.
+macro_rules! with_core {
+    ($self:expr, $core:ident => $body:expr) => {
+        match $self {
+            PositionCore::Single($core) => $body,
+            PositionCore::Imm($core) => $body,
+        }
+    };
 }
 
 impl std::fmt::Debug for PositionTracker {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("PositionTracker")
             .field("config", &self.config)
-            .field("last_accepted_s", &self.core.last_accepted_s())
+            .field("last_accepted_s", &self.last_accepted_s())
             .finish()
     }
 }
@@ -319,7 +388,7 @@ impl PositionTracker {
     pub fn new(config: PositionTrackerConfig) -> Result<Self, TrackingError> {
         config.validate()?;
         let gate2 = chi_square_quantile(config.gate_probability, 3)?;
-        Ok(Self { config, core: Core::new(gate2, &config) })
+        Ok(Self { config, core: PositionCore::new(gate2, &config) })
     }
 
     /// The configuration.
@@ -346,55 +415,84 @@ impl PositionTracker {
         check_covariance("covariance", covariance_m2)?;
         let measurement = PositionMeasurement { t_s, position_m: *position_m, covariance_m2: *covariance_m2 };
         let c = self.config;
-        self.core.update(measurement, |m| {
-            PositionState::initial(
-                m,
-                c.model,
-                c.process_noise,
-                c.initial_velocity_std_m_s,
-                c.initial_acceleration_std_m_s2,
-            )
-        })
+        match &mut self.core {
+            PositionCore::Single(core) => core.update(measurement, |m| {
+                PositionState::initial(
+                    m,
+                    c.model,
+                    c.process_noise,
+                    c.initial_velocity_std_m_s,
+                    c.initial_acceleration_std_m_s2,
+                )
+            }),
+            PositionCore::Imm(core) => core.update(measurement, |m| {
+                ImmState::initial(
+                    m,
+                    &c.imm_bank(),
+                    c.initial_velocity_std_m_s,
+                    c.initial_acceleration_std_m_s2,
+                )
+            }),
+        }
     }
 
     /// The estimate at `t_s`, with covariance.
     pub fn predict(&self, t_s: Real) -> Result<PositionEstimate, TrackingError> {
         check_time(t_s)?;
-        Ok(PositionEstimate::from_state(&self.core.timeline.state_at(t_s)?))
+        let state = match &self.core {
+            PositionCore::Single(core) => core.timeline.state_at(t_s)?,
+            PositionCore::Imm(core) => core.timeline.state_at(t_s)?.combined(),
+        };
+        Ok(PositionEstimate::from_state(&state))
+    }
+
+    /// The IMM's mode probabilities at `t_s`, in the order of its bank (unused slots 0); for a
+    /// single model `[1, 0, 0]`.
+    pub fn mode_probabilities(&self, t_s: Real) -> Result<[Real; IMM_MAX_MODES], TrackingError> {
+        check_time(t_s)?;
+        match &self.core {
+            PositionCore::Single(core) => {
+                core.timeline.state_at(t_s)?;
+                let mut mu = [0.0; IMM_MAX_MODES];
+                mu[0] = 1.0;
+                Ok(mu)
+            }
+            PositionCore::Imm(core) => Ok(core.timeline.state_at(t_s)?.mode_probabilities()),
+        }
     }
 
     /// Whether the track is usable at `t_s`.
     pub fn status(&self, t_s: Real) -> TrackStatus {
-        self.core.status(t_s)
+        with_core!(&self.core, core => core.status(t_s))
     }
 
     /// Capture time of the newest accepted measurement.
     pub fn last_accepted_s(&self) -> Option<Real> {
-        self.core.last_accepted_s()
+        with_core!(&self.core, core => core.last_accepted_s())
     }
 
     /// What the last update did.
     pub fn last_outcome(&self) -> Option<UpdateOutcome> {
-        self.core.last_outcome
+        with_core!(&self.core, core => core.last_outcome)
     }
 
     /// The squared-Mahalanobis threshold of the gate (infinite when disabled).
     pub fn gate_threshold(&self) -> Real {
-        self.core.gate2
+        with_core!(&self.core, core => core.gate2)
     }
 
     /// What the tracker did with its measurements so far.
     pub fn counts(&self) -> UpdateCounts {
-        UpdateCounts {
-            n_accepted: self.core.n_accepted,
-            n_outliers: self.core.n_outliers,
-            n_too_old: self.core.n_too_old,
-        }
+        with_core!(&self.core, core => UpdateCounts {
+            n_accepted: core.n_accepted,
+            n_outliers: core.n_outliers,
+            n_too_old: core.n_too_old,
+        })
     }
 
     /// Forgets every measurement.
     pub fn reset(&mut self) {
-        self.core = Core::new(self.core.gate2, &self.config);
+        self.core = PositionCore::new(self.gate_threshold(), &self.config);
     }
 }
 
@@ -468,6 +566,13 @@ impl PoseTrackerConfig {
 
     fn validate(&self) -> Result<(), TrackingError> {
         self.position.validate()?;
+        if self.position.model == MotionModel::Imm {
+            // The pose filter pairs one position filter with the orientation filter.
+            return Err(TrackingError::UnsupportedModel {
+                name: "model",
+                expected: "a pose tracker's position model is constant velocity or constant acceleration",
+            });
+        }
         check_positive("measurement_noise_rad", self.measurement_noise_rad)?;
         check_non_negative("angular_process_noise", self.angular_process_noise)?;
         check_non_negative("initial_angular_velocity_std_rad_s", self.initial_angular_velocity_std_rad_s)

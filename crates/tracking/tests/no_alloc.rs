@@ -27,6 +27,8 @@ static GLOBAL: Counting = Counting;
 fn no_allocation_per_call() {
     let cfg = PositionTrackerConfig::new(MotionModel::ConstantAcceleration, 0.005, 1.0);
     let mut tracker = PositionTracker::new(cfg).expect("config");
+    let mut imm =
+        PositionTracker::new(PositionTrackerConfig::new(MotionModel::Imm, 0.005, 1e-5)).expect("config");
     let pose_cfg = PoseTrackerConfig::new(cfg, 0.02, 0.5);
     let mut pose_tracker = PoseTracker::new(pose_cfg).expect("config");
     let mut graph = FrameGraph::new(0.01).expect("graph");
@@ -42,6 +44,9 @@ fn no_allocation_per_call() {
         let t_meas = if k % 3 == 2 { t - 0.07 } else { t };
         let _ = tracker.update(t_meas, &p).expect("ok");
         checksum += tracker.predict(t + 0.1).expect("ok").position_m.x;
+        let _ = imm.update(t_meas, &p).expect("ok");
+        checksum += imm.predict(t + 0.1).expect("ok").position_m.x;
+        checksum += imm.mode_probabilities(t + 0.1).expect("ok")[1];
         let pose = Pose::from_parts(
             Translation3::from(p),
             UnitQuaternion::from_scaled_axis(Vector3::new(0.0, 0.0, 0.3 * t)),

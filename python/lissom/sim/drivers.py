@@ -138,7 +138,17 @@ class DriverConfig:
     lost_after_s: float = 0.4
     unreachable_timeout_s: float = 3.0
     measurement_noise_m: float = 0.005
+    estimator_model: str = "imm"
+    """The built-in driver's Kalman filter (:class:`lissom.tracking.PositionTracker` model).
+    The IMM's default bank tracks the hand better than one constant-velocity filter (0.02
+    m^2/s^3) in every shipped scenario: RMS error of the estimate while tracking 6 % (nominal)
+    to 65 % (intrusion) lower (python/tests/test_sim_driver.py checks two). The controller
+    adapter keeps the controller's own constant-velocity tracker: with the IMM there
+    (``ControllerConfig(tracker_model="imm")``) the estimate was better in four scenarios of
+    six but the hand-over took longer in two (nominal 4.0 -> 8.9 s)."""
     process_noise: float = 0.02
+    """Process noise of a constant-velocity tracker (the controller's, and the built-in
+    driver's with ``estimator_model="constant_velocity"``) [m^2/s^3]."""
     synchronization: str = "none"
     """Joint synchronization of the tracking OTG. With a moving target, time synchronization
     makes joints with a short move wait by moving away and back; each joint on its own time
@@ -203,10 +213,12 @@ class _Estimator:
     def __init__(self, kind: Literal["kalman", "raw"], config: DriverConfig) -> None:
         self.kind = kind
         self.config = config
+        model = config.estimator_model
         self.tracker = tracking.PositionTracker(
             measurement_noise_m=config.measurement_noise_m,
-            process_noise=config.process_noise,
-            model="constant_velocity",
+            # The IMM's bank has its own noise levels.
+            process_noise=None if model == "imm" else config.process_noise,
+            model=model,
             lost_after_s=config.lost_after_s,
         )
         self.last: VisionMeasurement | None = None
