@@ -271,9 +271,10 @@ MAX_BRAKING_EXCESS = 1.0
 # Known gaps, each a real failure of ours that these tests keep showing (strict: a fix makes
 # the test report XPASS and fail until the mark is removed).
 KNOWN_GAPS = {
-    "on_limits": "states exactly on a limit: a few -111 failures and final-state misses up to 3e-6",
-    "large_scale": "positions 1e3, limits down to 1e-3, durations near 4e3 s: -111 failures and "
-    "final-state misses up to 7e-4 (f64 cancellation in long pieces)",
+    "on_limits": "states exactly on a limit: final-state misses up to 7e-6 in about 4 % of the "
+    "problems (most start outside the limits and brake first)",
+    "large_scale": "positions 1e3, limits down to 1e-3, durations near 4e3 s: final-state misses up "
+    "to 7e-4 in about 45 % of the problems (f64 cancellation in long pieces)",
 }
 
 

@@ -32,6 +32,11 @@ pub struct Reacher {
     cruise_from: Real,
     /// Displacement of head plus tail when the cruise profile is valid, else `None`.
     cruise_base: Option<Real>,
+    /// The state the head ends in (`vmax` and 0 up to round-off) and the tail's duration:
+    /// what a plateau of any length adds to the displacement, exactly as the shape runs.
+    cruise_v: Real,
+    cruise_a: Real,
+    tail_s: Real,
 }
 
 impl Reacher {
@@ -41,11 +46,13 @@ impl Reacher {
         let mut tail = Shape::new();
         let ok = append_velocity_change(&mut head, v0, a0, lim.vmax, 0.0, lim)
             && append_velocity_change(&mut tail, lim.vmax, 0.0, vf, af, lim);
+        let (mut cruise_v, mut cruise_a) = (lim.vmax, 0.0);
         let (cruise_from, cruise_base) = if ok {
             // The cruise profile's validity does not depend on its plateau length; its reach
             // grows by vmax per second of plateau. With no plateau it is the head run on into
             // the tail.
             let h = head.run(v0, a0);
+            (cruise_v, cruise_a) = (h.v, h.a);
             let t = tail.run(h.v, h.a);
             let joined = Run {
                 p: h.p + t.p,
@@ -61,7 +68,22 @@ impl Reacher {
             (Real::INFINITY, None)
         };
         let bounds = Bounds::new(v0, vf, lim);
-        Self { v0, a0, vf, af, lim: *lim, bounds, head, tail, cruise_from, cruise_base }
+        let tail_s = tail.duration();
+        Self {
+            v0,
+            a0,
+            vf,
+            af,
+            lim: *lim,
+            bounds,
+            head,
+            tail,
+            cruise_from,
+            cruise_base,
+            cruise_v,
+            cruise_a,
+            tail_s,
+        }
     }
 
     /// From this duration on, the farthest profile cruises at `vmax` and its reach grows
@@ -121,12 +143,15 @@ impl Reacher {
         // acceleration-limited variants compete.
         if t >= self.cruise_from {
             let base = self.cruise_base?;
-            if !KEEP {
-                return Some(base + self.lim.vmax * (t - self.cruise_from));
+            // The plateau of length `rest` at the head's end state, and the tail shifted by
+            // the velocity it gained there (`cruise_a` is round-off, but over long plateaus it
+            // adds up): the displacement the shape runs, without running it.
+            let rest = t - self.cruise_from;
+            let p = base + rest * (self.cruise_v + self.cruise_a * (0.5 * rest + self.tail_s));
+            if KEEP {
+                *out = self.cruise(t)?;
             }
-            // The profile that is kept is measured by running it: over long plateaus the
-            // linear extrapolation drifts from the executed motion by round-off.
-            return check(self.cruise(t)?, out);
+            return Some(p);
         }
         let j = lim.jerk;
         // Which acceleration limits the free three-ramp profile breaks tells which plateaus the
