@@ -229,7 +229,7 @@ pub fn analyze_until(problem: &DofProblem, first_only: bool) -> Option<Feasible>
         if t_lin > t0 {
             let last = Sample::at(problem, t_lin);
             if !last.feasible(tol) {
-                return Some(Feasible::half_line(beyond_linear(problem, t_lin, slope_lo, slope_hi)?));
+                return Some(Feasible::half_line(beyond_linear(problem, &last, slope_lo, slope_hi)?));
             }
             if !first.value(2).is_nan() {
                 // The end the goal lies beyond at t0 is the one that crosses it (when both
@@ -463,7 +463,12 @@ impl<'a> Scan<'a> {
             prev_ok = ok;
         }
         if !prev_ok {
-            match beyond_linear(problem, self.t_lin, slope_lo, slope_hi) {
+            // The last grid sample is at t_lin when the grid reached it.
+            let last = match self.base[..self.n_base].last() {
+                Some(s) if s.t == self.t_lin => *s,
+                _ => Sample::at(problem, self.t_lin),
+            };
+            match beyond_linear(problem, &last, slope_lo, slope_hi) {
                 Some(t) => enter(t, &mut out, &mut open_block),
                 // No duration past the scan is feasible: the last gap never closes.
                 None if !out.t_min.is_nan() && open_block && out.n_blocks < MAX_BLOCKS => {
@@ -480,11 +485,11 @@ impl<'a> Scan<'a> {
     }
 }
 
-/// The first feasible duration past `t_lin`, where both ends of the reachable interval move
-/// linearly (with slopes `slope_lo` <= 0 and `slope_hi` >= 0), for a goal outside the
-/// interval at `t_lin`.
-fn beyond_linear(problem: &DofProblem, t_lin: Real, slope_lo: Real, slope_hi: Real) -> Option<Real> {
-    let last = Sample::at(problem, t_lin);
+/// The first feasible duration past `t_lin` (the time of the sample `last`, both gaps
+/// computed), where both ends of the reachable interval move linearly (with slopes
+/// `slope_lo` <= 0 and `slope_hi` >= 0), for a goal outside the interval at `t_lin`.
+fn beyond_linear(problem: &DofProblem, last: &Sample, slope_lo: Real, slope_hi: Real) -> Option<Real> {
+    let t_lin = last.t;
     let (h, l) = (last.gap[0], last.gap[1]);
     if !(h.is_finite() && l.is_finite()) {
         return None;
