@@ -798,6 +798,8 @@ impl PyTrajectory {
     }
 
     /// For each DoF, the shortest duration it could reach its target in on its own [s].
+    /// Computed when asked (planning finds it only for the DoFs that limit the plan): about
+    /// one single-DoF plan per other DoF.
     #[getter]
     fn independent_min_durations_s<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         self.inner.independent_min_durations_s().into_pyarray(py)
