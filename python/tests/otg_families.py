@@ -421,7 +421,14 @@ def large_scale(rng: np.random.Generator, m: int) -> list[Batch]:
 
 def sync_mode(mode: str) -> Family:
     def family(rng: np.random.Generator, m: int) -> list[Batch]:
-        return [Batch(f"sync_{mode}", full_states(rng, m, 7), synchronization=mode)]
+        arrays = full_states(rng, m, 7)
+        if mode == "time_if_necessary":
+            # A third of the DoFs head for a target at rest: those are the ones this mode
+            # leaves unsynchronized, and they can be the slowest.
+            rest = rng.random((m, 7)) < 1.0 / 3.0
+            arrays["target_velocity"] = np.where(rest, 0.0, arrays["target_velocity"])
+            arrays["target_acceleration"] = np.where(rest, 0.0, arrays["target_acceleration"])
+        return [Batch(f"sync_{mode}", arrays, synchronization=mode)]
 
     family.__name__ = f"sync_{mode}"
     return family

@@ -94,6 +94,11 @@ def test_synchronization_and_durations(family: str) -> None:
         assert T >= np.max(tmin[enabled], initial=0.0) - tol
         if batch.synchronization in ("time", "phase") and batch.control_interface == "position":
             assert np.all(np.abs(ends[enabled] - T) <= tol), (ends, T)
+        if batch.synchronization == "time_if_necessary" and batch.control_interface == "position":
+            # DoFs heading for a moving target end with the slowest DoF of all (as in Ruckig),
+            # also when that one is heading for a target at rest.
+            moving = enabled & ((kw["target_velocity"] != 0.0) | (kw["target_acceleration"] != 0.0))
+            assert np.all(np.abs(ends[moving] - T) <= tol), (ends, T, moving)
         if batch.synchronization == "none":
             assert np.all(np.abs(ends[enabled] - tmin[enabled]) <= tol)
         if batch.duration_discretization == "discrete":

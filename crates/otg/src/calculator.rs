@@ -186,7 +186,10 @@ pub(crate) fn plan_unconstrained(input: &Input, trajectory: &mut Trajectory) -> 
                 j -= 1;
             }
         }
-        let known = dofs[..n].iter().flatten().filter(|d| d.synchronized);
+        // Every analyzed DoF's own minimum bounds the common duration from below: with
+        // time-if-necessary the DoFs heading for a target at rest are not synchronized, but
+        // the moving ones still end with the slowest of all (as in Ruckig), not before it.
+        let known = dofs[..n].iter().flatten();
         let mut t =
             round(known.filter_map(|d| d.feasible.map(|f| d.brake_s + f.t_min)).fold(minimum, Real::max));
         let mut found = false;
