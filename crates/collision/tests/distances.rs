@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{lwr4_arm, planar_arm, trials, Rng, PLANAR_RADIUS_M};
+use common::{lwr4_arm, planar_arm, trials, RandomPoint, Rng, PLANAR_RADIUS_M};
 use lissom_collision::{
     clearance_arm_scene, distance_arm_human, distance_arm_obstacles, distance_arm_self, distance_capsule_box,
     distance_capsule_capsule, penetration_segment_box, BodyPart, HumanBody, HumanJoints, HumanRadii,

@@ -1,56 +1,18 @@
 //! Checks with a counting global allocator that posing the arm, the distance queries and
 //! both swept checks do not allocate once the arm and the scene are built.
-#![allow(unsafe_code)]
 
 mod common;
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use lissom_collision::{
     clearance_arm_scene, distance_arm_human, distance_arm_obstacles, distance_arm_self, sweep_arm_path,
     sweep_arm_trajectory, HumanBody, HumanJoints, HumanRadii, Obstacle, PosedArm, Scene, SweepConfig,
     WorldBox,
 };
+use lissom_test_support::{count_allocations, CountingAllocator};
 use nalgebra::{Point3, Vector3};
 
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-thread_local! {
-    // Only the test's own thread counts: the test harness may allocate on its threads
-    // (output capture, timers) while the test runs on a loaded machine.
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-}
-
-fn count() {
-    if COUNTING.with(Cell::get) {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-    }
-}
-
-// SAFETY: forwards to the system allocator unchanged; only counts calls.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn queries_do_not_allocate() {
@@ -64,27 +26,25 @@ fn queries_do_not_allocate() {
     let config = SweepConfig { self_margin_m: Some(0.01), ..SweepConfig::with_margin(0.05) };
     let q = [0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1];
     let path = [q, [0.5, 0.2, 0.1, -0.8, 0.0, 0.4, 0.3]].concat();
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
-    COUNTING.with(|c| c.set(true));
-    for k in 0..50 {
-        // The person moves every cycle: the body is rebuilt in place.
-        scene.human = Some(HumanBody::from_joints(&joints, &radii).expect("human"));
-        arm.pose(&q, &mut posed).expect("pose");
-        std::hint::black_box(clearance_arm_scene(&arm, &posed, &scene, true));
-        std::hint::black_box(distance_arm_human(&posed, scene.human.as_ref().expect("human")));
-        std::hint::black_box(distance_arm_obstacles(&posed, &scene.obstacles));
-        std::hint::black_box(distance_arm_self(&arm, &posed));
-        let moving = |t: f64, out: &mut [f64]| {
-            for (o, x) in out.iter_mut().zip(q) {
-                *o = x + 0.2 * (t + k as f64 * 0.01).sin();
-            }
-        };
-        std::hint::black_box(
-            sweep_arm_trajectory(&arm, &scene, moving, 0.0, 0.5, 0.02, &config).expect("sweep"),
-        );
-        std::hint::black_box(sweep_arm_path(&arm, &scene, &path, &config).expect("sweep"));
-    }
-    COUNTING.with(|c| c.set(false));
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
-    assert_eq!(after - before, 0, "collision queries allocated {} times", after - before);
+    let ((), allocations) = count_allocations(|| {
+        for k in 0..50 {
+            // The person moves every cycle: the body is rebuilt in place.
+            scene.human = Some(HumanBody::from_joints(&joints, &radii).expect("human"));
+            arm.pose(&q, &mut posed).expect("pose");
+            std::hint::black_box(clearance_arm_scene(&arm, &posed, &scene, true));
+            std::hint::black_box(distance_arm_human(&posed, scene.human.as_ref().expect("human")));
+            std::hint::black_box(distance_arm_obstacles(&posed, &scene.obstacles));
+            std::hint::black_box(distance_arm_self(&arm, &posed));
+            let moving = |t: f64, out: &mut [f64]| {
+                for (o, x) in out.iter_mut().zip(q) {
+                    *o = x + 0.2 * (t + k as f64 * 0.01).sin();
+                }
+            };
+            std::hint::black_box(
+                sweep_arm_trajectory(&arm, &scene, moving, 0.0, 0.5, 0.02, &config).expect("sweep"),
+            );
+            std::hint::black_box(sweep_arm_path(&arm, &scene, &path, &config).expect("sweep"));
+        }
+    });
+    assert_eq!(allocations, 0, "collision queries allocated {} times", allocations);
 }

@@ -1,39 +1,14 @@
 //! `CollisionClearance` does not allocate in its per-cycle methods: a counting global
 //! allocator around many `set_human`, `clearance_m` and `swept_clearance_m` calls.
-#![allow(unsafe_code)]
 
 mod common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use common::*;
 use lissom_controller::*;
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards to the system allocator unchanged; only counts calls.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
+use lissom_test_support::{count_allocations, CountingAllocator};
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 // One test only in this binary, so no other test thread allocates while we count.
 #[test]
@@ -56,22 +31,22 @@ fn clearance_queries_do_not_allocate() {
     let people: Vec<Human> = hands.iter().map(|&hand| person(0.0, hand.x + 0.2, hand)).collect();
     let mut q = Q0;
     let mut low = Real::INFINITY;
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
-    for (k, h) in people.iter().enumerate() {
-        monitor.set_human(h);
-        let s = k as Real / 49.0;
-        for i in 0..7 {
-            q[i] = Q0[i] + s * (goal[i] - Q0[i]);
+    let ((), allocations) = count_allocations(|| {
+        for (k, h) in people.iter().enumerate() {
+            monitor.set_human(h);
+            let s = k as Real / 49.0;
+            for i in 0..7 {
+                q[i] = Q0[i] + s * (goal[i] - Q0[i]);
+            }
+            low = low.min(monitor.clearance_m(&m, &q));
+            low = low.min(monitor.swept_clearance_m(&m, &q, &goal));
+            if k % 10 == 9 {
+                monitor.clear_human();
+                low = low.min(monitor.swept_clearance_m(&m, &Q0, &goal));
+            }
         }
-        low = low.min(monitor.clearance_m(&m, &q));
-        low = low.min(monitor.swept_clearance_m(&m, &q, &goal));
-        if k % 10 == 9 {
-            monitor.clear_human();
-            low = low.min(monitor.swept_clearance_m(&m, &Q0, &goal));
-        }
-    }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    });
     // The calls did real work: the person ended up on the path.
     assert!(low < 0.05, "never close ({low})");
-    assert_eq!(after - before, 0, "{} allocations in the clearance queries", after - before);
+    assert_eq!(allocations, 0, "{} allocations in the clearance queries", allocations);
 }

@@ -1,40 +1,15 @@
 //! `Controller::step` does not allocate: a counting global allocator around a busy scenario
 //! (mode 1 tracking with vision, a person with cost maps and clearance checking, a mode-3
 //! switch, a suspend and a stop).
-#![allow(unsafe_code)]
 
 mod common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
 use common::*;
 use lissom_controller::*;
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards to the system allocator unchanged; only counts calls.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
+use lissom_test_support::{count_allocations, CountingAllocator};
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 // One test only in this binary, so no other test thread allocates while we count.
 #[test]
@@ -50,34 +25,37 @@ fn step_does_not_allocate() {
     let mut q = Q0;
     let mut qd = [0.0; 7];
     let mut tau = [0.0; 7];
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
-    for k in 0..800u32 {
-        let t = k as Real * CYCLE_S;
-        human.t_s = t;
-        human.looking = Some(!(300..350).contains(&k));
-        tau[0] = if k == 700 { 100.0 } else { 0.0 };
-        let drift = Vec3::new(0.0, 0.05 * (t * 0.7).sin(), 0.0);
-        let vision = [VisionMeasurement { t_s: t - 0.04, object_in_base_m: object + drift }];
-        let plan =
-            (k == 0).then_some(PlanUpdate { t1_s: 0.0, trajectory: &main, object_in_base_m: Some(object) });
-        let obs = Observation {
-            t_s: t,
-            q_rad: &q,
-            qd_rad_s: &qd,
-            tau_ext_n_m: Some(&tau),
-            vision: if k % 5 == 0 { &vision } else { &[] },
-            human: Some(&human),
-            new_plan: plan,
-        };
-        controller.step(&obs, &mut command);
-        q.copy_from_slice(&command.q_rad[..7]);
-        qd.copy_from_slice(&command.qd_rad_s[..7]);
-    }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let ((), allocations) = count_allocations(|| {
+        for k in 0..800u32 {
+            let t = k as Real * CYCLE_S;
+            human.t_s = t;
+            human.looking = Some(!(300..350).contains(&k));
+            tau[0] = if k == 700 { 100.0 } else { 0.0 };
+            let drift = Vec3::new(0.0, 0.05 * (t * 0.7).sin(), 0.0);
+            let vision = [VisionMeasurement { t_s: t - 0.04, object_in_base_m: object + drift }];
+            let plan = (k == 0).then_some(PlanUpdate {
+                t1_s: 0.0,
+                trajectory: &main,
+                object_in_base_m: Some(object),
+            });
+            let obs = Observation {
+                t_s: t,
+                q_rad: &q,
+                qd_rad_s: &qd,
+                tau_ext_n_m: Some(&tau),
+                vision: if k % 5 == 0 { &vision } else { &[] },
+                human: Some(&human),
+                new_plan: plan,
+            };
+            controller.step(&obs, &mut command);
+            q.copy_from_slice(&command.q_rad[..7]);
+            qd.copy_from_slice(&command.qd_rad_s[..7]);
+        }
+    });
     // The scenario must have gone through the modes it claims to exercise.
     let kinds: Vec<EventKind> = controller.events().iter().map(|e| e.kind).collect();
     assert!(kinds.contains(&EventKind::Switched), "{:?}", controller.events().iter().collect::<Vec<_>>());
     assert!(kinds.contains(&EventKind::PrimitiveStarted));
     assert!(kinds.contains(&EventKind::StopBegan));
-    assert_eq!(after - before, 0, "{} allocations in 800 cycles", after - before);
+    assert_eq!(allocations, 0, "{} allocations in 800 cycles", allocations);
 }

@@ -1,37 +1,12 @@
 //! Checks with a counting global allocator that FK, Jacobian, IK and velocity IK do not
 //! allocate per call once the solver is built.
-#![allow(unsafe_code)]
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use lissom_kinematics::{lwr4, IkConfig, PositionIk, VelocityIk, VelocityIkConfig};
+use lissom_test_support::{count_allocations, CountingAllocator};
 use nalgebra::Vector6;
 
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards to the system allocator unchanged; only counts calls.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 // One test only in this binary, so no other test thread allocates while we count.
 #[test]
@@ -47,16 +22,16 @@ fn kinematics_calls_do_not_allocate() {
     let twist = Vector6::new(0.1, -0.1, 0.05, 0.2, 0.0, -0.1);
     let mut out = [0.0; 7];
     let mut out2 = [0.0; 7];
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
-    for _ in 0..100 {
-        std::hint::black_box(arm.base_from_flange(&q).expect("fk"));
-        std::hint::black_box(arm.link_poses(&q, &mut links).expect("fk"));
-        std::hint::black_box(arm.jacobian(&q, &mut jacobian).expect("jacobian"));
-        std::hint::black_box(arm.jdot_qdot(&q, &q).expect("jdot"));
-        std::hint::black_box(ik.solve(&arm, &target, &q, &mut out).expect("ik"));
-        std::hint::black_box(vik.joint_velocity(&arm, &q, &twist, &mut out).expect("vik"));
-        std::hint::black_box(vik.joint_acceleration(&arm, &q, &out, &twist, &mut out2).expect("aik"));
-    }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
-    assert_eq!(after - before, 0, "{} allocations in 100 rounds", after - before);
+    let ((), allocations) = count_allocations(|| {
+        for _ in 0..100 {
+            std::hint::black_box(arm.base_from_flange(&q).expect("fk"));
+            std::hint::black_box(arm.link_poses(&q, &mut links).expect("fk"));
+            std::hint::black_box(arm.jacobian(&q, &mut jacobian).expect("jacobian"));
+            std::hint::black_box(arm.jdot_qdot(&q, &q).expect("jdot"));
+            std::hint::black_box(ik.solve(&arm, &target, &q, &mut out).expect("ik"));
+            std::hint::black_box(vik.joint_velocity(&arm, &q, &twist, &mut out).expect("vik"));
+            std::hint::black_box(vik.joint_acceleration(&arm, &q, &out, &twist, &mut out2).expect("aik"));
+        }
+    });
+    assert_eq!(allocations, 0, "{} allocations in 100 rounds", allocations);
 }

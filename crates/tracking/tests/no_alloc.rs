@@ -1,27 +1,12 @@
 //! The trackers and the frame graph do not allocate per call: counted with a global allocator.
-#![allow(unsafe_code)] // A counting GlobalAlloc needs `unsafe impl`; test-only.
 
 use lissom_frames::{motion, FrameGraph, FrameMotion, PointMotion, Pose};
+use lissom_test_support::{count_allocations, CountingAllocator};
 use lissom_tracking::*;
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-static N_ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        N_ALLOCS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn no_allocation_per_call() {
@@ -35,33 +20,34 @@ fn no_allocation_per_call() {
     let robot = graph.add_root("robot").expect("add");
     let camera = graph.add_stamped("camera", robot).expect("add");
     let object = graph.add_stamped("object", camera).expect("add");
-    let before = N_ALLOCS.load(Ordering::SeqCst);
-    let mut checksum = 0.0;
-    for k in 0..200 {
-        let t = k as Real * 0.05;
-        let p = Vector3::new(t.sin(), t.cos(), 0.1 * t);
-        // Every third measurement arrives late, exercising the re-ordering path.
-        let t_meas = if k % 3 == 2 { t - 0.07 } else { t };
-        let _ = tracker.update(t_meas, &p).expect("ok");
-        checksum += tracker.predict(t + 0.1).expect("ok").position_m.x;
-        let _ = imm.update(t_meas, &p).expect("ok");
-        checksum += imm.predict(t + 0.1).expect("ok").position_m.x;
-        checksum += imm.mode_probabilities(t + 0.1).expect("ok")[1];
-        let pose = Pose::from_parts(
-            Translation3::from(p),
-            UnitQuaternion::from_scaled_axis(Vector3::new(0.0, 0.0, 0.3 * t)),
-        );
-        let _ = pose_tracker.update(t_meas, &pose).expect("ok");
-        let est = pose_tracker.predict(t + 0.1).expect("ok");
-        let point = motion::point_in_parent(&est.frame_motion(), &PointMotion::at_rest(Vector3::x()));
-        checksum += point.acceleration_m_s2.x;
-        let _ = motion::compose(&FrameMotion::at_rest(pose), &est.frame_motion());
-        graph.set_transform(camera, t, &pose).expect("set");
-        graph.set_transform(object, t, &pose).expect("set");
-        checksum += graph.lookup(robot, object, t - 0.02).map(|p| p.translation.x).unwrap_or(0.0);
-        let _ = graph.lookup(object, robot, 1e9); // an error value, not an allocation
-    }
-    let after = N_ALLOCS.load(Ordering::SeqCst);
+    let (checksum, allocations) = count_allocations(|| {
+        let mut checksum = 0.0;
+        for k in 0..200 {
+            let t = k as Real * 0.05;
+            let p = Vector3::new(t.sin(), t.cos(), 0.1 * t);
+            // Every third measurement arrives late, exercising the re-ordering path.
+            let t_meas = if k % 3 == 2 { t - 0.07 } else { t };
+            let _ = tracker.update(t_meas, &p).expect("ok");
+            checksum += tracker.predict(t + 0.1).expect("ok").position_m.x;
+            let _ = imm.update(t_meas, &p).expect("ok");
+            checksum += imm.predict(t + 0.1).expect("ok").position_m.x;
+            checksum += imm.mode_probabilities(t + 0.1).expect("ok")[1];
+            let pose = Pose::from_parts(
+                Translation3::from(p),
+                UnitQuaternion::from_scaled_axis(Vector3::new(0.0, 0.0, 0.3 * t)),
+            );
+            let _ = pose_tracker.update(t_meas, &pose).expect("ok");
+            let est = pose_tracker.predict(t + 0.1).expect("ok");
+            let point = motion::point_in_parent(&est.frame_motion(), &PointMotion::at_rest(Vector3::x()));
+            checksum += point.acceleration_m_s2.x;
+            let _ = motion::compose(&FrameMotion::at_rest(pose), &est.frame_motion());
+            graph.set_transform(camera, t, &pose).expect("set");
+            graph.set_transform(object, t, &pose).expect("set");
+            checksum += graph.lookup(robot, object, t - 0.02).map(|p| p.translation.x).unwrap_or(0.0);
+            let _ = graph.lookup(object, robot, 1e9); // an error value, not an allocation
+        }
+        checksum
+    });
     assert!(checksum.is_finite());
-    assert_eq!(after - before, 0, "allocations during the loop");
+    assert_eq!(allocations, 0, "allocations during the loop");
 }

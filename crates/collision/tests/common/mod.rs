@@ -6,33 +6,16 @@ use lissom_collision::{Arm, Pose};
 use lissom_kinematics::{Capsule, Inertial, Joint, JointLimits, Link, RobotModel};
 use nalgebra::{Point3, Translation3, Vector3};
 
-/// SplitMix64: small, seeded, good enough for test inputs.
-pub struct Rng(u64);
+pub use lissom_test_support::Rng;
 
-impl Rng {
-    pub fn new(seed: u64) -> Self {
-        Self(seed)
-    }
+/// Random points for the distance tests.
+pub trait RandomPoint {
+    /// A point uniform in the cube of half-width `half` around the origin.
+    fn point(&mut self, half: f64) -> Point3<f64>;
+}
 
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    pub fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// Uniform in [lo, hi).
-    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-
-    pub fn point(&mut self, half: f64) -> Point3<f64> {
+impl RandomPoint for Rng {
+    fn point(&mut self, half: f64) -> Point3<f64> {
         Point3::new(self.uniform(-half, half), self.uniform(-half, half), self.uniform(-half, half))
     }
 }

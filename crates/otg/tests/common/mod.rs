@@ -1,37 +1,11 @@
 //! Seeded problem generation shared by the integration tests and the benchmarks.
 //!
-//! A tiny SplitMix64 generator keeps the tests free of a `rand` dependency and reproducible
-//! across platforms.
+//! The generator is the workspace's shared SplitMix64 (`lissom-test-support`).
 #![allow(dead_code)]
 
 use lissom_otg::{Input, MAX_DOFS};
 
-/// SplitMix64: small, fast, and good enough to draw test problems.
-pub struct Rng(u64);
-
-impl Rng {
-    pub fn new(seed: u64) -> Self {
-        Self(seed)
-    }
-
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    pub fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// Uniform in [lo, hi).
-    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-}
+pub use lissom_test_support::Rng;
 
 /// A strictly valid full-state problem: positions U[-5, 5], limits U[0.1, 10], velocities
 /// within 0.9 of the limits, accelerations with headroom (the distribution of ruckig-notes
