@@ -564,3 +564,52 @@ fn discrete_durations_and_minimum_duration_are_kept() {
     }
     assert!(checked > 10, "{checked}");
 }
+
+/// Largest excess over the limits at the exact position extrema of every waypoint segment.
+fn waypoint_excess(wt: &lissom_otg::WaypointTrajectory, dofs: usize, lo: f64, hi: f64) -> f64 {
+    let mut worst = f64::NEG_INFINITY;
+    for k in 0..wt.segment_count() {
+        for i in 0..dofs {
+            let e = wt.segment(k).position_extrema(i);
+            worst = worst.max(e.max - hi).max(lo - e.min);
+        }
+    }
+    worst
+}
+
+#[test]
+fn waypoints_keep_the_limits_at_every_segment_extremum_and_pass_every_waypoint() {
+    // Waypoints close to the upper limit, passed with speed towards it: without the limits
+    // some segment swings past the limit (asserted, so the case is active).
+    let dofs = 2;
+    let (lo, hi) = (-0.1, 0.9005);
+    let mut input = Input::new(dofs);
+    input.target_position[0] = 0.6;
+    input.target_position[1] = 0.0;
+    for i in 0..dofs {
+        input.max_velocity[i] = 2.0;
+        input.max_acceleration[i] = 1.0;
+        input.max_jerk[i] = 2.0;
+    }
+    let waypoints = [0.9, 0.5, 0.2, 0.9];
+    let mut free = lissom_otg::WaypointTrajectory::new();
+    lissom_otg::plan_waypoints(&input, &waypoints, &mut free).unwrap();
+    let free_excess = waypoint_excess(&free, dofs, lo, hi);
+    assert!(free_excess > 1e-4, "the case must be active: excess {free_excess}");
+    input.min_position = Some([lo; MAX_DOFS]);
+    input.max_position = Some([hi; MAX_DOFS]);
+    let mut wt = lissom_otg::WaypointTrajectory::new();
+    lissom_otg::plan_waypoints(&input, &waypoints, &mut wt).unwrap();
+    let excess = waypoint_excess(&wt, dofs, lo, hi);
+    assert!(excess <= 1e-12, "limit left by {excess}");
+    assert!(wt.segment_count() == waypoints.len() / dofs + 1, "{}", wt.segment_count());
+    for k in 0..wt.segment_count() {
+        let seg = wt.segment(k);
+        for i in 0..dofs {
+            let (p, _, _, _) = seg.profile(i).at(seg.profile(i).duration());
+            let want =
+                if k < waypoints.len() / dofs { waypoints[k * dofs + i] } else { input.target_position[i] };
+            assert!((p - want).abs() <= 1e-9, "segment {k} DoF {i} ends at {p}, not {want}");
+        }
+    }
+}
