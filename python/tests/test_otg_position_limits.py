@@ -137,7 +137,8 @@ def test_position_limits_against_ruckig(kind: str, report) -> None:
         f"mean {ratio.mean():.4f}, p99 {np.quantile(ratio, 0.99):.4f}, max {ratio.max():.4f}",
     )
     assert counts["planned"] >= TRIALS // 2
-    allowed = 0.1 if kind == "toward" else 0.02
+    # Measured at 3000 per family: 0.33 % tight, 0.5 % toward (see position_limits.rs).
+    allowed = 0.015 if kind == "toward" else 0.01
     assert counts["not_found"] <= allowed * counts["planned"], counts
     if kind == "loose":
         assert counts["active"] <= 0.05 * counts["planned"]

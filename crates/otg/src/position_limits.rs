@@ -41,6 +41,27 @@
 //! inside and goes on as above; [`crate::plan`] fills the trajectory and returns
 //! [`PlanError::PositionLimitUnavoidable`].
 //!
+//! **Fallback.** When the search over rest positions finds nothing, a second construction
+//! is tried (`ViaProblem::fallback`): (A) a prefix of the hardest brake (25 lengths, from
+//! none to all of it), then the acceleration back to zero, coming to rest at `p2`; (B) rest
+//! to rest from `p2` to `p_s` (monotone, so it stays between two points inside); (C) from
+//! rest at `p_s` to the target, either by the target's own velocity change or up to the
+//! turning point of the time-reversed hardest brake and down that brake (8 rest positions
+//! `p_s` each); or rest at `p2` straight to the target. Every candidate is checked with its
+//! exact extrema; the shortest that stays inside wins. For a crossing DoF the hardest brake
+//! ends at full deceleration, and unwinding it can carry the DoF past the *other* limit; then
+//! a shorter prefix (braking less hard) is taken, which goes farther out on the side it
+//! crosses anyway but never on the other: the least such excursion among the prefixes wins.
+//! On the seeded random families of `crates/otg/tests/position_limits.rs` (3000 each) this
+//! leaves 7 tight and 9 toward problems without a trajectory ([`PlanError::PositionLimits`]),
+//! down from 7 and 145; the toward family's unavoidable crossings go farther than the hardest
+//! brake in 100 of 1604 cases, by at most 16 % of its excursion. What remains: the hardest
+//! brake ignores the velocity limits, so validation and [`PlanError::PositionLimitUnavoidable`]
+//! use a reach that can be too small when the brake ends at a deceleration from which the
+//! velocity limit cannot be kept (`a^2 / (2 j) > vmax`); a target whose arrival needs such a
+//! turning point passes `validate` but has no trajectory inside (one of the 7 tight cases:
+//! the turn at `a = amin` needs `v >= 2.52` just before, with `vmax = 0.90`).
+//!
 //! **Targets.** A target inside the limits can still be unreachable: arriving at it (time
 //! reversed, the hardest brake again) or leaving it may have to cross a limit. `validate`
 //! rejects such targets ([`InputError::TargetPositionLimitUnreachable`]).
@@ -51,7 +72,7 @@ use crate::calculator::plan_unconstrained;
 use crate::dof::DofProblem;
 use crate::input::{DurationDiscretization, Input, Synchronization, MAX_DOFS};
 use crate::profile::{Profile, MAX_SEGMENTS};
-use crate::shape::Shape;
+use crate::shape::{Shape, SHAPE_CAP};
 use crate::step2::shape_at;
 use crate::trajectory::Trajectory;
 use crate::validate::{InputError, PlanError};
@@ -66,6 +87,10 @@ type Phase = Shape<PHASE_CAP>;
 const GRID: usize = 9;
 /// Golden-section steps refining the best grid point (the bracket shrinks to 0.618^n).
 const REFINE: usize = 16;
+/// Prefixes of the hardest brake tried by the fallback.
+const FALLBACK_STEPS: usize = 24;
+/// Rest states tried before the fallback's final approach through a turning point.
+const APPROACH_STEPS: usize = 8;
 /// Rounds of the synchronization search.
 const ROUNDS: usize = 4 * MAX_DOFS + 8;
 /// Probes between a failing duration and the duration at which every construction fits.
@@ -245,6 +270,8 @@ struct ViaProblem {
     /// Range phase A must keep (wider than the limits on the side a crossing DoF crosses).
     a_range: (Real, Real),
     limits: (Real, Real),
+    /// +1 / -1: the DoF crosses its upper / lower limit unavoidably; 0: it does not.
+    crossing_dir: i8,
     tol: Real,
     scale: Real,
 }
@@ -270,7 +297,12 @@ impl ViaProblem {
             }
         };
         let scale = start.0.abs() + target.0.abs();
-        Self { lim, start, leads, target, a_range, limits: (lo, hi), tol, scale }
+        let crossing_dir = match crossing {
+            Some(c) if c.limit == hi && c.reach >= hi => 1,
+            Some(_) => -1,
+            None => 0,
+        };
+        Self { lim, start, leads, target, a_range, limits: (lo, hi), crossing_dir, tol, scale }
     }
 
     /// Time-optimal from `(v, a)` to rest `pd` further, braking into the limits first.
@@ -346,8 +378,147 @@ impl ViaProblem {
         (stop_at, go_from)
     }
 
-    /// The best construction over intermediate positions inside the limits.
+    /// Time-optimal from rest to `(v, a)`, `pd` away.
+    fn rest_to(&self, pd: Real, v: Real, a: Real) -> Option<Phase> {
+        let p = DofProblem::new(0.0, 0.0, v, a, pd, self.lim, false).with_goal_scale(self.scale + pd.abs());
+        let f = analyze_until(&p, true)?;
+        let main = shape_at(&p, f.t_min)?;
+        let mut out = Phase::new();
+        out.extend(&main).then_some(out)
+    }
+
+    /// The fallback used when the search finds nothing (see the module documentation).
+    fn fallback(&self) -> Option<Via> {
+        let (p0, v0, a0) = self.start;
+        let (lo, hi) = self.limits;
+        let (pf, vf, af) = self.target;
+        // Final approaches from a rest state `p_s`: (p_s, pieces to the target).
+        let mut approaches = [(0.0, Phase::new()); 1 + 2 * APPROACH_STEPS];
+        let mut m = 0;
+        let mut go: Shape = Shape::new();
+        if append_velocity_change(&mut go, 0.0, 0.0, vf, af, &self.lim) {
+            let p_r = pf - go.run(0.0, 0.0).p;
+            if let Some(b) = self.rest_to(pf - p_r, vf, af) {
+                approaches[m] = (p_r, b);
+                m += 1;
+            }
+        }
+        // Arrival through the turning point of the time-reversed hardest brake (the least
+        // reach any arrival has, which `validate` checked inside): from rest at `p_s` up to
+        // that turning point, then the brake played forwards.
+        for dir in [1.0, -1.0] {
+            let Some((rev, disp)) = hardest_stop(-vf, af, &self.lim, dir) else { continue };
+            let p_top = pf + disp;
+            let a_top = rev.run(-vf, af).a;
+            let mut fwd: Shape = Shape::new();
+            let pieces: [(Real, Real); SHAPE_CAP] = {
+                let mut arr = [(0.0, 0.0); SHAPE_CAP];
+                for (k, pc) in rev.pieces().enumerate() {
+                    arr[k] = pc;
+                }
+                arr
+            };
+            let count = rev.pieces().count();
+            for k in (0..count).rev() {
+                fwd.push(pieces[k].0, -pieces[k].1);
+            }
+            let edge = if dir > 0.0 { lo } else { hi };
+            for k in 0..APPROACH_STEPS {
+                let p_s = p_top + (edge - p_top) * (k + 1) as Real / APPROACH_STEPS as Real;
+                let Some(rise) = self.rest_to(p_top - p_s, 0.0, a_top) else { continue };
+                let mut b = Phase::new();
+                if b.extend(&rise) && b.extend(&fwd) {
+                    approaches[m] = (p_s, b);
+                    m += 1;
+                }
+            }
+        }
+        let approaches = &approaches[..m];
+        let dir = if v0 != 0.0 { v0 } else { a0 };
+        let hardest = if dir != 0.0 { hardest_stop(v0, a0, &self.lim, dir).map(|b| b.0) } else { None };
+        let hardest = hardest.unwrap_or_default();
+        let t_hard = hardest.duration();
+        let mut best: Option<Via> = None;
+        let mut best_excursion = Real::INFINITY;
+        // Prefixes of the hardest brake, then the acceleration to zero: from the plain stop
+        // (reaches farthest ahead, least behind) to the hardest (least ahead, most behind).
+        for k in 0..=FALLBACK_STEPS {
+            let mut stop: Shape = Shape::new();
+            let mut left = t_hard * k as Real / FALLBACK_STEPS as Real;
+            for (t, j) in hardest.pieces() {
+                let dt = t.min(left);
+                stop.push(dt, j);
+                left -= dt;
+            }
+            let r = stop.run(v0, a0);
+            let brake = position_brake(r.v, r.a, &self.lim);
+            let after = brake.run(r.v, r.a);
+            let mut settle: Shape = Shape::new();
+            if !append_velocity_change(&mut settle, after.v, after.a, 0.0, 0.0, &self.lim) {
+                continue;
+            }
+            let mut a = Phase::new();
+            if !(a.extend(&stop) && a.extend(&brake) && a.extend(&settle)) {
+                continue;
+            }
+            let p2 = p0 + a.run(v0, a0).p;
+            let Some(prof_a) = profile_of(p0, v0, a0, &a) else { continue };
+            let (a_min, _, a_max, _) = prof_a.position_extrema();
+            // A crossing DoF may have to brake less hard than the hardest brake (whose
+            // unwinding could carry it past the other limit): then it goes farther out on
+            // the side it crosses anyway, never on the other; the least excursion wins.
+            let (r_lo, r_hi) = match self.crossing_dir {
+                0 => self.a_range,
+                d if d > 0 => (self.a_range.0, Real::INFINITY),
+                _ => (Real::NEG_INFINITY, self.a_range.1),
+            };
+            let excursion = match self.crossing_dir {
+                0 => 0.0,
+                d if d > 0 => a_max,
+                _ => -a_min,
+            };
+            let a_fits = a_min >= r_lo - self.tol
+                && a_max <= r_hi + self.tol
+                && (lo - self.tol..=hi + self.tol).contains(&p2);
+            if !a_fits || best_excursion < excursion - self.tol {
+                continue;
+            }
+            let direct = self.rest_to(pf - p2, vf, af).map(|b| (Phase::new(), b));
+            let via_rest = approaches
+                .iter()
+                .filter_map(|(p_s, b)| self.rest_to(p_s - p2, 0.0, 0.0).map(|r2r| (r2r, *b)));
+            for (r2r, b) in direct.into_iter().chain(via_rest) {
+                let mut a_all = a;
+                if !a_all.extend(&r2r) || a_all.pieces().count() + b.pieces().count() + 1 > MAX_SEGMENTS {
+                    continue;
+                }
+                let min_s = a_all.duration() + b.duration();
+                let better_excursion = excursion < best_excursion - self.tol;
+                if !better_excursion && best.as_ref().is_some_and(|v| v.min_s <= min_s) {
+                    continue;
+                }
+                let via = Via { a: a_all, b, min_s };
+                // Phase A may use the wider range (a crossing DoF); from rest on, the limits.
+                let mut rest_on = r2r;
+                let inside = rest_on.extend(&b)
+                    && profile_of(p2, 0.0, 0.0, &rest_on).is_some_and(|prof| within(&prof, lo, hi, self.tol))
+                    && via_profile(self.start, &via, min_s).is_some();
+                if inside {
+                    best = Some(via);
+                    best_excursion = best_excursion.min(excursion);
+                }
+            }
+        }
+        best
+    }
+
+    /// The best construction: the search, or the fallback when it finds nothing.
     fn best(&self) -> Option<Via> {
+        self.search().or_else(|| self.fallback())
+    }
+
+    /// The best construction over intermediate positions inside the limits.
+    fn search(&self) -> Option<Via> {
         // Rest states a few goal tolerances inside the limits, so that the round-off with
         // which a phase hits its goal does not carry it past them.
         let margin = 4.0 * self.tol;
