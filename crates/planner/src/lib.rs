@@ -9,6 +9,9 @@
 //!   samples.
 //! * [`time_parameterize`]: one jerk-limited trajectory through the waypoints, stopping at
 //!   each or passing through where that is proven safe ([`WaypointTiming`]).
+//! * [`PlannerReplanner`]: the controller's `Replanner` over any [`PathPlanner`]: the person's
+//!   body capsules join the static scene, and the timed path becomes the controller's
+//!   `JointTrajectory` (mode 3 switches to it).
 //!
 //! Planning runs outside the control cycle and may allocate; it reads no clock and no global
 //! randomness. Failures are [`PlanError`] and [`TimingError`] values.
@@ -18,6 +21,7 @@
 mod error;
 mod path;
 mod problem;
+mod replanner;
 mod rng;
 mod rrt_connect;
 mod shortcut;
@@ -27,6 +31,7 @@ mod trajectory;
 pub use error::{PlanError, TimingError};
 pub use path::JointPath;
 pub use problem::{PathPlanner, PlanningProblem};
+pub use replanner::{PlannerReplanner, ReplanError, DEFAULT_SPEED_SCALE};
 pub use rng::Rng;
 pub use rrt_connect::{RrtConnect, RrtConnectConfig};
 pub use shortcut::shortcut_path;
