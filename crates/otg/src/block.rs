@@ -508,10 +508,18 @@ fn beyond_linear(problem: &DofProblem, last: &Sample, slope_lo: Real, slope_hi: 
         wait = wait.max(l / slope_lo);
     }
     let mut t = t_lin + wait;
+    // A goal out of reach in any finite time (a displacement of 1e308 at 1e-300 m/s).
+    if !t.is_finite() {
+        return None;
+    }
     // Step over round-off in the extrapolation, which is otherwise exact.
     let mut step = 1e-15 * (1.0 + t);
     while !problem.feasible(t) {
-        t += step;
+        let next = t + step;
+        if !(next > t && next.is_finite()) {
+            return None;
+        }
+        t = next;
         step *= 4.0;
         if step > 1e-6 * (1.0 + t) {
             return None;

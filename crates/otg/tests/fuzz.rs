@@ -8,6 +8,18 @@ use lissom_otg::{
     Synchronization, Trajectory, MAX_DOFS,
 };
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
+
+/// Seeded like every random test here (`LISSOM_FUZZ_SEED`, default 1), with the case count from
+/// `LISSOM_FUZZ_CASES` (default `cases`): a failure reproduces, and a long run is one variable away.
+fn config(cases: u32) -> ProptestConfig {
+    let env = |name: &str| std::env::var(name).ok();
+    ProptestConfig {
+        cases: env("LISSOM_FUZZ_CASES").and_then(|s| s.parse().ok()).unwrap_or(cases),
+        rng_seed: RngSeed::Fixed(env("LISSOM_FUZZ_SEED").and_then(|s| s.parse().ok()).unwrap_or(1)),
+        ..ProptestConfig::default()
+    }
+}
 
 fn any_float() -> impl Strategy<Value = f64> {
     prop_oneof![
@@ -134,7 +146,7 @@ fn exercise(input: &Input) {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
+    #![proptest_config(config(2000))]
 
     #[test]
     fn arbitrary_floats_never_panic(
@@ -153,7 +165,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+    #![proptest_config(config(300))]
 
     #[test]
     fn extreme_but_plausible_problems_never_panic(
@@ -178,4 +190,24 @@ proptest! {
         }
         exercise(&build(dofs, f, [true; MAX_DOFS], opts, cycle_s, minimum, false));
     }
+}
+
+/// Found by `arbitrary_floats_never_panic`: a displacement of 1.8e308 at a velocity limit of
+/// 1e-300 cannot be made in any finite time. The linear-regime step used to loop forever on
+/// the infinite duration; planning must end with an error instead.
+#[test]
+fn a_goal_out_of_reach_in_finite_time_is_an_error() {
+    let mut input = Input::new(1);
+    input.current_position[0] = 2.2250738585072014e-308;
+    input.current_velocity[0] = -3.11782644642867e-52;
+    input.current_acceleration[0] = -3.539942372052852;
+    input.target_position[0] = f64::MAX;
+    input.target_velocity[0] = 1e-300;
+    input.target_acceleration[0] = -3.37239684046123e-9;
+    input.max_velocity[0] = 1e-300;
+    input.max_acceleration[0] = f64::MAX;
+    input.max_jerk[0] = f64::MAX;
+    input.synchronization = Synchronization::None;
+    let mut trajectory = Trajectory::new();
+    assert!(plan(&input, &mut trajectory).is_err());
 }
