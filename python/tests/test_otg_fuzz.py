@@ -4,12 +4,27 @@ typed error (InvalidInputError for invalid input, PlanningError for no solution)
 from __future__ import annotations
 
 import math
+import os
 
 import lissom
 import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from lissom import otg
+
+# Seeded like every random test here: derandomized (the examples follow from the test itself),
+# with the counts scaled by LISSOM_FUZZ_SCALE (default 1) for long runs.
+_SCALE = float(os.environ.get("LISSOM_FUZZ_SCALE", "1"))
+
+
+def _fuzz(examples: int):  # noqa: ANN202 - a hypothesis settings decorator
+    return settings(
+        max_examples=max(1, round(examples * _SCALE)),
+        deadline=None,
+        derandomize=True,
+        suppress_health_check=[HealthCheck.too_slow],
+    )
+
 
 NASTY = st.sampled_from(
     [
@@ -92,13 +107,13 @@ def _plan(kw: dict[str, object]) -> None:
         pass
 
 
-@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@_fuzz(400)
 @given(problems())
 def test_arbitrary_floats_never_crash(kw: dict[str, object]) -> None:
     _plan(kw)
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@_fuzz(300)
 @given(problems(), st.integers(0, 3), st.sampled_from(FIELDS[:6]), FLOATS)
 def test_valid_problems_with_one_bad_value(kw: dict[str, object], dof: int, field: str, value: float) -> None:
     """A sane problem with one field replaced: validation must name that field if it rejects."""
@@ -125,7 +140,7 @@ def test_valid_problems_with_one_bad_value(kw: dict[str, object], dof: int, fiel
         pass
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@_fuzz(150)
 @given(st.integers(1, 5), st.integers(1, 3), st.data())
 def test_plan_batch_never_crashes(n: int, dofs: int, data: st.DataObject) -> None:
     arrays = {
