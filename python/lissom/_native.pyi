@@ -25,9 +25,20 @@ class InvalidInputError(LissomError, ValueError):
     value: float | None
 
 class PlanningError(LissomError):
-    """A valid problem for which no trajectory was found."""
+    """A valid problem for which no trajectory was found.
+
+    With ``code == POSITION_LIMIT_UNAVOIDABLE`` (-102) a trajectory was found, one that must
+    leave a position limit: it is in ``trajectory``, and ``dof``, ``limit``, ``reach`` (how
+    far out it goes) and ``two_sided`` (both limits are in play: braking short of one swings
+    the DoF past the other) say which and why.
+    """
 
     code: int
+    trajectory: Trajectory
+    dof: int
+    limit: float
+    reach: float
+    two_sided: bool
 
 # ---- otg (crates/py/src/otg.rs) -----------------------------------------------------------
 

@@ -87,7 +87,7 @@ def check_target(kw: dict, trajectory: otg.Trajectory) -> None:
 @pytest.mark.parametrize("kind", KINDS)
 def test_position_limits_against_ruckig(kind: str, report) -> None:
     rng = np.random.default_rng(20261214 + KINDS.index(kind))
-    counts = dict(planned=0, invalid=0, active=0, unavoidable=0, not_found=0)
+    counts = dict(planned=0, invalid=0, active=0, unavoidable=0, two_sided=0, not_found=0)
     ratios = []
     for _ in range(TRIALS):
         dofs = int(rng.integers(1, 8))
@@ -108,9 +108,27 @@ def test_position_limits_against_ruckig(kind: str, report) -> None:
         try:
             trajectory = otg.plan(problem)
         except lissom.PlanningError as e:
+            if e.code == otg.ResultCode.POSITION_LIMIT_UNAVOIDABLE and e.two_sided:
+                # Both limits in play: no trajectory inside was found, and this one goes out as
+                # little as it can; it reports the limit passed farther and how far.
+                counts["two_sided"] += 1
+                assert not free_inside
+                trajectory = e.trajectory
+                lo, hi = kw["min_position"][e.dof], kw["max_position"][e.dof]
+                assert e.limit in (lo, hi)
+                times = np.linspace(0.0, trajectory.duration_s, 2000)
+                p = trajectory.sample(times)[0][:, e.dof]
+                far = p.max() if e.limit == hi else p.min()
+                assert abs(far - e.reach) <= 1e-6 * (1 + abs(e.reach)) + 1e-3 * abs(e.reach - e.limit)
+                assert (e.reach - e.limit) * (1 if e.limit == hi else -1) > 0
+                assert worst_excess(kw, trajectory, trajectory.position_limit_recovery_s) <= TOL
+                assert kinematic_excess(kw, trajectory) <= TOL
+                check_target(kw, trajectory)
+                continue
             if e.code == otg.ResultCode.POSITION_LIMIT_UNAVOIDABLE:
                 counts["unavoidable"] += 1
                 assert not free_inside
+                assert not e.two_sided
                 trajectory = e.trajectory
                 # The oracle agrees that the hardest brake crosses some DoF's limit.
                 crosses = False
@@ -152,11 +170,14 @@ def test_position_limits_against_ruckig(kind: str, report) -> None:
         f"mean {ratio.mean():.4f}, p99 {np.quantile(ratio, 0.99):.4f}, max {ratio.max():.4f}",
     )
     assert counts["planned"] >= TRIALS // 2
-    # Measured at 3000 per family: 0.30 % tight, 0.43 % toward (at 250: 0.4 %, 0.8 %); these are
-    # current states that can stop short of either limit alone but not of both (see
-    # position_limits.rs; the Rust test shows every problem it can certify feasible planned).
+    # Current states that can stop short of either limit alone but not of both, or that must
+    # cross one and whose least swing back crosses the other (see position_limits.rs; the
+    # Rust test shows every problem it can certify feasible planned) are two-sided crossings
+    # with a trajectory; measured at 3000 per family: 9 tight (0.30 %) and 7 toward (0.23 %).
+    # They used to end with POSITION_LIMITS and no trajectory (0.30 % and 0.43 %); none does now.
     allowed = 0.01 if kind == "toward" else 0.005
-    assert counts["not_found"] <= allowed * counts["planned"], counts
+    assert counts["two_sided"] <= allowed * counts["planned"], counts
+    assert counts["not_found"] == 0, counts
     if kind == "loose":
         assert counts["active"] <= 0.05 * counts["planned"]
     if kind == "tight":

@@ -57,17 +57,28 @@
 //! side it crosses anyway but never on the other: the longest prefix that keeps the other
 //! limit (bisected to `2^-20` of a grid step) gives the least such excursion.
 //!
+//! **Both limits in play.** When neither the search nor the fallback finds a trajectory that
+//! keeps the limits (or, for a crossing DoF, the other limit), and the hardest brake straight
+//! to the target does not stay inside either, the fallback runs once more with both sides open
+//! ([`least_excursion`]): every prefix of the hardest brake is allowed out on either side, and
+//! the one with the smallest larger excursion wins (grid, then golden section on the prefix
+//! length). That is the case of a state that stops short of either limit alone but whose
+//! hardest brake turns it with a deceleration that swings it past the other, and of a crossing
+//! DoF whose least swing back still crosses the other limit. [`crate::plan`] fills the
+//! trajectory and returns [`PlanError::PositionLimitUnavoidable`] with `two_sided` set, the
+//! limit passed farther and the farthest position reached. The closed form above proves only
+//! the one-sided crossing; for these the proof is an offline linear program over the jerk,
+//! which found no way to rest inside for any of the measured cases.
+//!
 //! **What it achieves** on the seeded random families of `crates/otg/tests/position_limits.rs`
 //! (3000 each): every problem the test can certify feasible by an explicit trajectory of its
 //! own (the current state and the target's time reversal each brought to rest inside) is
-//! planned; 6 tight and 8 toward problems end with [`PlanError::PositionLimits`], all of them
-//! current states that can stop short of either limit alone but swing past the other one on
-//! any way to rest (a discretized linear program over the jerk, run offline, finds none).
-//! Such a state is not reported as an unavoidable crossing: that needs a proof that every
-//! trajectory crosses, and only the one-sided one above is in closed form. Unavoidable
-//! crossings go farther out than the hardest brake only where keeping the other limit forces
-//! it (following the brake to its turn and braking hardest back crosses the other limit: 88
-//! of 1606), by at most 10.5 % of the brake's excursion.
+//! planned; 6 tight and 7 toward problems are two-sided crossings (before the open fallback,
+//! they and one more ended with [`PlanError::PositionLimits`] and no trajectory; none does
+//! now), each going out no farther than the better of two stops the test builds itself.
+//! Unavoidable crossings go farther out than the hardest brake only where keeping the other
+//! limit forces it (following the brake to its turn and braking hardest back crosses the other
+//! limit: 89 of 1607), by at most 17 % of the brake's excursion (10.5 % but for one).
 //!
 //! **Targets.** A target inside the limits can still be unreachable: arriving at it (time
 //! reversed: the velocity negated, the velocity limits swapped and negated; the hardest brake
@@ -285,6 +296,29 @@ fn unavoidable(input: &Input, i: usize) -> Option<Crossing> {
     None
 }
 
+/// The last resort for a DoF for which no trajectory inside its limits was found: the
+/// fallback construction with both sides open, going out as little as it can (the larger of
+/// its excursions past either limit is minimized). This is the case of a DoF that stops short
+/// of either limit alone, but whose hardest brake turns it with a deceleration that swings it
+/// past the other limit; and of one that must cross a limit and whose least swing back still
+/// crosses the other. Returns the construction with the crossing (the limit passed farther,
+/// and the farthest position reached past it), or without when it stays inside after all.
+fn least_excursion(input: &Input, i: usize, crossing: Option<&Crossing>) -> Option<(Via, Option<Crossing>)> {
+    let (lo, hi) = input.position_limits(i);
+    let start = (input.current_position[i], input.current_velocity[i], input.current_acceleration[i]);
+    let mut problem = ViaProblem::new(input, i, crossing);
+    problem.open = true;
+    let via = problem.fallback()?;
+    let (min, _, max, _) = via_profile(start, &via, via.min_s)?.position_extrema();
+    let c = if max - hi >= lo - min {
+        Crossing { limit: hi, reach: max, brake: Shape::new() }
+    } else {
+        Crossing { limit: lo, reach: min, brake: Shape::new() }
+    };
+    let out = (max - hi).max(lo - min) > position_tol(start.0, input.target_position[i]);
+    Some((via, out.then_some(c)))
+}
+
 /// Whether profile `prof` stays within `[lo, hi]` (round-off allowed).
 fn within(prof: &Profile, lo: Real, hi: Real, tol: Real) -> bool {
     let (min, _, max, _) = prof.position_extrema();
@@ -328,6 +362,9 @@ struct ViaProblem {
     limits: (Real, Real),
     /// +1 / -1: the DoF crosses its upper / lower limit unavoidably; 0: it does not.
     crossing_dir: i8,
+    /// Both sides open: phase A may leave either limit, and the fallback minimizes the larger
+    /// excursion ([`least_excursion`]).
+    open: bool,
     tol: Real,
     scale: Real,
 }
@@ -358,7 +395,7 @@ impl ViaProblem {
             Some(_) => -1,
             None => 0,
         };
-        Self { lim, start, leads, target, a_range, limits: (lo, hi), crossing_dir, tol, scale }
+        Self { lim, start, leads, target, a_range, limits: (lo, hi), crossing_dir, open: false, tol, scale }
     }
 
     /// Time-optimal from `(v, a)` to rest `pd` further, braking into the limits first.
@@ -494,28 +531,62 @@ impl ViaProblem {
         let hardest = if dir != 0.0 { hardest_stop(v0, a0, &self.lim, dir).map(|b| b.0) } else { None };
         let hardest = hardest.unwrap_or_default();
         let tol = self.tol;
-        let better = |c: &(Via, Real), best: &Option<(Via, Real)>| match best {
-            None => true,
-            Some((v, e)) => c.1 < e - tol || (c.1 <= e + tol && c.0.min_s < v.min_s),
-        };
+        let better = |c: &(Via, Real), best: &Option<(Via, Real)>| less_out(c, best, tol);
         let mut best: Option<(Via, Real)> = None;
         // Prefixes of the hardest brake, then the acceleration to zero: from the plain stop
         // (reaches farthest ahead, least behind) to the hardest (least ahead, most behind).
-        let mut last_fit = None;
+        let (mut first_fit, mut last_fit, mut best_k) = (None, None, 0);
         for k in 0..=FALLBACK_STEPS {
             let frac = k as Real / FALLBACK_STEPS as Real;
             if let Some(c) = self.prefix_candidate(&hardest, frac, approaches) {
+                first_fit.get_or_insert(frac);
                 last_fit = Some(frac);
                 if better(&c, &best) {
                     best = Some(c);
+                    best_k = k;
                 }
             }
         }
-        // A crossing DoF goes least far out with the longest prefix that still keeps the
-        // other limit: bisect between the longest one found and the next one tried.
-        if self.crossing_dir != 0 {
-            if let Some(frac) = last_fit.filter(|&f| f < 1.0) {
-                let (mut fit, mut fail) = (frac, frac + 1.0 / FALLBACK_STEPS as Real);
+        // Both sides open: the larger excursion is least somewhere between the prefixes;
+        // golden section around the best one tried.
+        if self.open && best.is_some() {
+            let step = 1.0 / FALLBACK_STEPS as Real;
+            let k = best_k as Real;
+            let (mut a, mut b) = (((k - 1.0) * step).max(0.0), ((k + 1.0) * step).min(1.0));
+            const G: Real = 0.618_033_988_749_894_8;
+            let eval = |frac: Real, best: &mut Option<(Via, Real)>| {
+                let c = self.prefix_candidate(&hardest, frac, approaches);
+                let e = c.as_ref().map_or(Real::INFINITY, |c| c.1);
+                if let Some(c) = c.filter(|c| less_out(c, best, tol)) {
+                    *best = Some(c);
+                }
+                e
+            };
+            let (mut x1, mut x2) = (b - G * (b - a), a + G * (b - a));
+            let (mut f1, mut f2) = (eval(x1, &mut best), eval(x2, &mut best));
+            for _ in 0..REFINE {
+                if f1 <= f2 {
+                    (b, x2, f2) = (x2, x1, f1);
+                    x1 = b - G * (b - a);
+                    f1 = eval(x1, &mut best);
+                } else {
+                    (a, x1, f1) = (x1, x2, f2);
+                    x2 = a + G * (b - a);
+                    f2 = eval(x2, &mut best);
+                }
+            }
+        }
+        // A crossing DoF goes least far out at an end of the prefixes that fit: the longest
+        // one that still keeps the other limit (a longer brake turns harder and swings back
+        // farther), or, crossing the limit behind it, the shortest that keeps the one ahead.
+        // Bisect between each end found and the next prefix tried beyond it.
+        if self.crossing_dir != 0 && !self.open {
+            let step = 1.0 / FALLBACK_STEPS as Real;
+            let ends = [
+                last_fit.filter(|&f| f < 1.0).map(|f| (f, f + step)),
+                first_fit.filter(|&f| f > 0.0).map(|f| (f, f - step)),
+            ];
+            for (mut fit, mut fail) in ends.into_iter().flatten() {
                 for _ in 0..PREFIX_BISECTIONS {
                     let mid = 0.5 * (fit + fail);
                     match self.prefix_candidate(&hardest, mid, approaches) {
@@ -536,16 +607,15 @@ impl ViaProblem {
     /// The fallback's construction after the first `frac` of the hardest brake `hardest`:
     /// the acceleration back inside and to zero (rest at `p2`), then straight to the target or
     /// rest to rest to one of `approaches`. The shortest that stays inside (phase A in its
-    /// range), with phase A's excursion on the side a crossing DoF crosses (0 otherwise).
+    /// range), with phase A's excursion on the side a crossing DoF crosses (0 otherwise; with
+    /// both sides open, the larger excursion past either limit).
     fn prefix_candidate(
         &self,
         hardest: &Shape,
         frac: Real,
         approaches: &[(Real, Phase)],
     ) -> Option<(Via, Real)> {
-        let (p0, v0, a0) = self.start;
-        let (lo, hi) = self.limits;
-        let (pf, vf, af) = self.target;
+        let (_, v0, a0) = self.start;
         let mut stop: Shape = Shape::new();
         let mut left = hardest.duration() * frac;
         for (t, j) in hardest.pieces() {
@@ -560,29 +630,42 @@ impl ViaProblem {
         if !append_velocity_change(&mut settle, after.v, after.a, 0.0, 0.0, &self.lim) {
             return None;
         }
-        let mut a = Phase::new();
-        if !(a.extend(&stop) && a.extend(&brake) && a.extend(&settle)) {
+        let mut phase_a = Phase::new();
+        if !(phase_a.extend(&stop) && phase_a.extend(&brake) && phase_a.extend(&settle)) {
             return None;
         }
+        self.after_rest(&phase_a, approaches)
+    }
+
+    /// The rest of a fallback construction whose phase A `a` ends at rest (see
+    /// [`ViaProblem::prefix_candidate`]).
+    fn after_rest(&self, a: &Phase, approaches: &[(Real, Phase)]) -> Option<(Via, Real)> {
+        let (p0, v0, a0) = self.start;
+        let (lo, hi) = self.limits;
+        let (pf, vf, af) = self.target;
         let p2 = p0 + a.run(v0, a0).p;
-        let prof_a = profile_of(p0, v0, a0, &a)?;
+        let prof_a = profile_of(p0, v0, a0, a)?;
         let (a_min, _, a_max, _) = prof_a.position_extrema();
         // A crossing DoF may have to brake less hard than the hardest brake (whose unwinding
         // could carry it past the other limit): then it goes farther out on the side it
         // crosses anyway, never on the other; the least excursion wins.
         let (r_lo, r_hi) = match self.crossing_dir {
+            _ if self.open => (Real::NEG_INFINITY, Real::INFINITY),
             0 => self.a_range,
             d if d > 0 => (self.a_range.0, Real::INFINITY),
             _ => (Real::NEG_INFINITY, self.a_range.1),
         };
         let excursion = match self.crossing_dir {
+            _ if self.open => (a_max - hi).max(lo - a_min).max(0.0),
             0 => 0.0,
             d if d > 0 => a_max,
             _ => -a_min,
         };
+        // Rest at `p2` may be out on the side a crossing DoF crosses: the rest to rest back
+        // inside is monotone and goes no farther.
         let a_fits = a_min >= r_lo - self.tol
             && a_max <= r_hi + self.tol
-            && (lo - self.tol..=hi + self.tol).contains(&p2);
+            && (r_lo - self.tol..=r_hi + self.tol).contains(&p2);
         if !a_fits {
             return None;
         }
@@ -591,7 +674,7 @@ impl ViaProblem {
             approaches.iter().filter_map(|(p_s, b)| self.rest_to(p_s - p2, 0.0, 0.0).map(|r2r| (r2r, *b)));
         let mut best: Option<Via> = None;
         for (r2r, b) in direct.into_iter().chain(via_rest) {
-            let mut a_all = a;
+            let mut a_all = *a;
             if !a_all.extend(&r2r) || a_all.pieces().count() + b.pieces().count() + 1 > MAX_SEGMENTS {
                 continue;
             }
@@ -600,10 +683,12 @@ impl ViaProblem {
                 continue;
             }
             let via = Via { a: a_all, b, min_s };
-            // Phase A may use the wider range (a crossing DoF); from rest on, the limits.
-            let mut rest_on = r2r;
-            let inside = rest_on.extend(&b)
-                && profile_of(p2, 0.0, 0.0, &rest_on).is_some_and(|prof| within(&prof, lo, hi, self.tol))
+            // Phase A, and the rest to rest after it, may use the wider range (a crossing
+            // DoF); the approach to the target, the limits.
+            let p_s = p2 + r2r.run(0.0, 0.0).p;
+            let inside = profile_of(p2, 0.0, 0.0, &r2r)
+                .is_some_and(|prof| within(&prof, r_lo, r_hi, self.tol))
+                && profile_of(p_s, 0.0, 0.0, &b).is_some_and(|prof| within(&prof, lo, hi, self.tol))
                 && via_profile(self.start, &via, min_s).is_some();
             if inside {
                 best = Some(via);
@@ -696,6 +781,15 @@ impl ViaProblem {
             }
         }
         self.through(best_p)
+    }
+}
+
+/// Whether fallback candidate `c` (a construction and its excursion) beats `best`: less far
+/// out, or as far (within `tol`) and shorter.
+fn less_out(c: &(Via, Real), best: &Option<(Via, Real)>, tol: Real) -> bool {
+    match best {
+        None => true,
+        Some((v, e)) => c.1 < e - tol || (c.1 <= e + tol && c.0.min_s < v.min_s),
     }
 }
 
@@ -802,6 +896,9 @@ impl Direct {
 #[derive(Clone, Copy)]
 struct DofState {
     crossing: Option<Crossing>,
+    /// Both limits are in play ([`least_excursion`]): found only when no construction keeps
+    /// them (or, crossing, the other one).
+    two_sided: bool,
     /// `None`: not computed yet; `Some(None)`: no construction found.
     via: Option<Option<Via>>,
     direct: Option<Option<Direct>>,
@@ -811,8 +908,26 @@ struct DofState {
 
 impl DofState {
     fn via(&mut self, input: &Input, i: usize) -> Option<Via> {
+        if let Some(via) = self.via {
+            return via;
+        }
         let crossing = self.crossing;
-        *self.via.get_or_insert_with(|| ViaProblem::new(input, i, crossing.as_ref()).best())
+        let mut via = ViaProblem::new(input, i, crossing.as_ref()).best();
+        // Nothing found that stays inside (or, crossing, that keeps the other limit), not even
+        // the hardest brake straight to the target at its own minimum: go out as little as
+        // possible, and say so.
+        if via.is_none() && self.direct_min(input, i).is_infinite() {
+            if let Some((found, c)) = least_excursion(input, i, crossing.as_ref()) {
+                via = Some(found);
+                if c.is_some() {
+                    self.crossing = c;
+                    self.two_sided = true;
+                    self.direct = Some(None);
+                }
+            }
+        }
+        self.via = Some(via);
+        via
     }
 
     fn direct(&mut self, input: &Input, i: usize) -> Option<Direct> {
@@ -856,6 +971,7 @@ pub(crate) fn enforce(input: &Input, trajectory: &mut Trajectory) -> Result<(), 
         }
         let d = DofState {
             crossing: unavoidable(input, i),
+            two_sided: false,
             via: None,
             direct: None,
             tol: position_tol(input.current_position[i], input.target_position[i]),
@@ -1004,15 +1120,15 @@ pub(crate) fn enforce(input: &Input, trajectory: &mut Trajectory) -> Result<(), 
         if let Some(d) = &dofs[i] {
             if let Some(c) = d.crossing {
                 recovery = recovery.max(back_inside_s(&result.profiles[i], d.limits, d.tol));
-                first.get_or_insert((i, c));
+                first.get_or_insert((i, c, d.two_sided));
             }
         }
     }
     *trajectory = result;
     match first {
-        Some((dof, c)) => {
+        Some((dof, c, two_sided)) => {
             trajectory.position_limit_recovery_s = Some(recovery);
-            Err(PlanError::PositionLimitUnavoidable { dof, limit: c.limit, reach: c.reach })
+            Err(PlanError::PositionLimitUnavoidable { dof, limit: c.limit, reach: c.reach, two_sided })
         }
         None => Ok(()),
     }

@@ -158,27 +158,47 @@ pub enum PlanError {
     /// where that is needed to keep the other position limit), comes back inside and goes to
     /// the target; [`crate::Trajectory::position_limit_recovery_s`] says when it is back
     /// inside for good.
+    ///
+    /// With `two_sided`, the hardest brake alone stops short of both limits, but it turns
+    /// with a deceleration that swings the DoF past the other limit, and no way to rest
+    /// inside was found (a linear program over the jerk confirms there is none for every such
+    /// case the tests measured; the closed form only proves the one-sided crossing). The
+    /// trajectory then crosses the limit on the side that gives the least excursion.
     #[error(
-        "DoF {dof} cannot avoid crossing its position limit {limit}: the hardest brake reaches {reach}; \
-         the trajectory brakes, returns inside and goes to the target"
+        "DoF {dof} cannot avoid crossing its position limit {limit}: {}{reach}; the trajectory brakes, \
+         returns inside and goes to the target",
+        crossing_cause(*.two_sided)
     )]
     PositionLimitUnavoidable {
         /// DoF index.
         dof: usize,
         /// The limit crossed.
         limit: Real,
-        /// The farthest position the hardest brake reaches (or the current position, if
-        /// already outside); the trajectory goes farther only where the other limit forces it.
+        /// One-sided: the farthest position the hardest brake reaches (or the current
+        /// position, if already outside); the trajectory goes farther only where the other
+        /// limit forces it. Two-sided: the farthest position the trajectory reaches.
         reach: Real,
+        /// Whether braking short of one limit carries the DoF past the other (see above).
+        two_sided: bool,
     },
-    /// No trajectory inside the position limits was found for DoF `dof` (the construction of
-    /// `position_limits.rs` does not cover every feasible problem, for example very tight
-    /// limits on both sides of a fast state).
+    /// No trajectory was found for DoF `dof` under its position limits, not even one that
+    /// leaves them as little as possible (the synchronization search gave up, or the
+    /// constructions of `position_limits.rs` all failed; no random problem of the tests ends
+    /// here).
     #[error("no trajectory within the position limits found for DoF {dof}")]
     PositionLimits {
         /// DoF index.
         dof: usize,
     },
+}
+
+/// Why a limit is crossed, for [`PlanError::PositionLimitUnavoidable`]'s message.
+fn crossing_cause(two_sided: bool) -> &'static str {
+    if two_sided {
+        "braking short of one limit swings it past the other; the trajectory reaches "
+    } else {
+        "the hardest brake reaches "
+    }
 }
 
 impl PlanError {

@@ -281,6 +281,27 @@ fn farther_is_forced(input: &Input, dof: usize, up: bool) -> bool {
     }
 }
 
+/// The excursion past the limits of the better of two stops of DoF `dof` from its current
+/// state: the soonest stop, and the hardest brake against the motion followed by the soonest
+/// stop (the two ends of the braking a two-sided crossing chooses between).
+fn two_sided_reference(input: &Input, dof: usize) -> f64 {
+    let lim = Lim::of(input, dof);
+    let (lo, hi) = input.position_limits(dof);
+    let (p, v, a) =
+        (input.current_position[dof], input.current_velocity[dof], input.current_acceleration[dof]);
+    let excursion = |r: Option<(f64, f64)>| r.map_or(f64::INFINITY, |(l, h)| (h - hi).max(lo - l).max(0.0));
+    let soonest = excursion(gentle_stop(p, v, a, lim));
+    let up = if v != 0.0 { v > 0.0 } else { a > 0.0 };
+    let (reach, pt, vt, at) = if up {
+        hardest_stop_up(p, v, a, lim.amin, lim.jerk, lim.vmin)
+    } else {
+        let (r, pt, vt, at) = hardest_stop_up(-p, -v, -a, -lim.amax, lim.jerk, -lim.vmax);
+        (-r, -pt, -vt, -at)
+    };
+    let after = gentle_stop(pt, vt, at, lim).map(|(l, h)| (l.min(reach).min(p), h.max(reach).max(p)));
+    soonest.min(excursion(after))
+}
+
 /// Whether the test can exhibit a trajectory inside the limits for every DoF: the current
 /// state brought to rest inside, rest to rest (monotone), and the target's arrival from rest
 /// (its time reversal brought to rest inside). Such a problem must be planned.
@@ -491,6 +512,11 @@ struct Stats {
     planned: usize,
     active: usize,
     unavoidable: usize,
+    /// Two-sided crossings: stopping short of one limit swings the DoF past the other.
+    two_sided: usize,
+    /// Their worst excursion relative to the better of the two reference stops
+    /// (`two_sided_reference`).
+    two_sided_worst_ratio: f64,
     not_found: usize,
     /// Unavoidable crossings that went farther out than the hardest brake (it could not
     /// come back inside without crossing the other limit).
@@ -560,7 +586,32 @@ fn run_family(family: Family, seed: u64) -> Stats {
                     free.duration_s()
                 );
             }
-            Err(PlanError::PositionLimitUnavoidable { dof, limit, reach }) => {
+            Err(PlanError::PositionLimitUnavoidable { dof, limit, reach, two_sided: true }) => {
+                stats.two_sided += 1;
+                assert!(!free_inside, "two-sided, yet the unconstrained plan stays inside: {input:?}");
+                // Neither limit alone is crossed by the hardest brake (else it is one-sided).
+                let (lo, hi) = input.position_limits(dof);
+                assert!(limit == lo || limit == hi);
+                let e = traj.position_extrema(dof);
+                assert_eq!(reach, if limit == hi { e.max } else { e.min }, "reach is the farthest point");
+                let excursion = (e.max - hi).max(lo - e.min);
+                assert!(excursion > 0.0, "two-sided but inside: {input:?}");
+                // It goes out no farther than the better of two stops the test builds itself.
+                let reference = two_sided_reference(&input, dof);
+                let ratio = excursion / reference;
+                stats.two_sided_worst_ratio = stats.two_sided_worst_ratio.max(ratio);
+                assert!(
+                    excursion <= reference + 1e-9 * (1.0 + hi.abs().max(lo.abs())),
+                    "two-sided excursion {excursion} beyond the reference stops' {reference}: {input:?}"
+                );
+                let recovery = traj.position_limit_recovery_s().expect("recovery time set");
+                let excess = check_inside(&input, &traj, recovery);
+                assert!(excess <= 1e-9, "outside after recovery by {excess}: {input:?}");
+                let kinematic = kinematic_excess(&input, &traj);
+                assert!(kinematic <= 1e-9, "velocity or acceleration limit left by {kinematic}: {input:?}");
+                check_target(&input, &traj);
+            }
+            Err(PlanError::PositionLimitUnavoidable { dof, limit, reach, two_sided: false }) => {
                 stats.unavoidable += 1;
                 assert!(!free_inside, "unavoidable, yet the unconstrained plan stays inside: {input:?}");
                 // The independent oracle agrees that the hardest brake crosses.
@@ -642,18 +693,24 @@ fn random_problems_keep_the_limits() {
         assert_eq!(stats.certified_not_planned, 0, "{family:?}: feasible but not planned {stats:?}");
         assert!(stats.certified * 3 >= stats.planned, "{family:?}: too few certified {stats:?}");
         // The rest are current states that can stop short of either limit alone but swing
-        // past the other one on the way to rest (the measured cases, 6 tight and 8 toward of
-        // 3000, are infeasible: a discretized linear program over the jerk finds no way to
-        // rest inside). They end with the typed error, never a trajectory outside.
-        assert!(stats.not_found * 300 <= stats.planned, "{family:?}: too many not found {stats:?}");
+        // past the other one on the way to rest, or that must cross one limit and whose least
+        // swing back crosses the other (measured: 6 tight and 7 toward of 3000; each one
+        // checked offline is infeasible: a discretized linear program over the jerk finds no
+        // way to rest inside). They are two-sided crossings: a trajectory that goes out as
+        // little as the construction can, never the typed error without one.
+        assert_eq!(stats.not_found, 0, "{family:?}: no trajectory {stats:?}");
+        assert!(stats.two_sided * 300 <= stats.planned, "{family:?}: too many two-sided {stats:?}");
+        assert!(stats.two_sided_worst_ratio <= 1.0 + 1e-9, "{family:?}: {stats:?}");
         // An unavoidable crossing goes no farther out than the hardest brake (within
         // 1e-9 (1 + |reach|)) unless keeping the other limit forces it (proven by the oracle:
-        // all 88 cases of 3000 toward problems), and then by a fraction of its excursion
-        // (measured: 10.5 %; where a discretized linear program over the jerk shows the least
-        // possible excess clearly positive, the construction's is 1.0 to 1.6 times it, e.g.
-        // 0.148 vs 0.110, 0.040 vs 0.037).
+        // all 89 cases of 3000 toward problems), and then by a fraction of its excursion
+        // (measured: 10.5 % for 88 of them, 17 % for one whose hardest brake ends 13 m past
+        // its limit and which had no trajectory before the rest state was allowed out on the
+        // side it crosses; where a discretized linear program over the jerk shows the least possible
+        // excess clearly positive, the construction's is 1.0 to 1.6 times it, e.g. 0.148 vs
+        // 0.110, 0.040 vs 0.037).
         assert_eq!(stats.farther_unforced, 0, "{family:?}: farther than the hardest brake {stats:?}");
-        assert!(stats.farther * 30 <= stats.planned && stats.worst_farther <= 0.12, "{family:?}: {stats:?}");
+        assert!(stats.farther * 30 <= stats.planned && stats.worst_farther <= 0.17, "{family:?}: {stats:?}");
         if matches!(family, Family::Loose) {
             assert!(
                 stats.active * 20 <= stats.planned,
@@ -772,7 +829,9 @@ fn unavoidable_crossing_brakes_and_reports() {
     // reaches 0.9 + 1.0 * ... > 1.
     let input = one_dof(0.9, 1.0, 0.0, -1.0, 1.0);
     let mut traj = Trajectory::new();
-    let Err(PlanError::PositionLimitUnavoidable { dof: 0, limit, reach }) = plan(&input, &mut traj) else {
+    let Err(PlanError::PositionLimitUnavoidable { dof: 0, limit, reach, two_sided: false }) =
+        plan(&input, &mut traj)
+    else {
         panic!("expected an unavoidable crossing");
     };
     assert_eq!(limit, 1.0);
@@ -808,6 +867,58 @@ fn unavoidable_crossing_brakes_and_reports() {
     }
     assert!(codes[0] > 0 && codes[1] > 0, "{codes:?}");
     assert!((output.new_position[0] - 0.0).abs() < 1e-9);
+}
+
+#[test]
+fn two_sided_crossing_goes_out_least_and_the_generator_follows_it() {
+    // At 0.58 moving up at 0.2 and already braking at the acceleration limit, limits [0, 0.6]:
+    // the hardest brake (the pointwise least velocity of any valid motion) stops exactly at
+    // 0.6, so staying below 0.6 means following it; it turns there at a = -1, and from that
+    // state the hardest brake back still passes 0. So every trajectory leaves [0, 0.6].
+    let mut input = one_dof(0.58, 0.2, 0.3, 0.0, 0.6);
+    input.current_acceleration[0] = -1.0;
+    let reach_up = hardest_stop_reach_up(0.58, 0.2, -1.0, -1.0, 1.0, -2.0);
+    assert!((reach_up - 0.6).abs() < 1e-12, "{reach_up}");
+    assert!(farther_is_forced(&input, 0, true), "the swing back must cross 0");
+    let mut traj = Trajectory::new();
+    let Err(PlanError::PositionLimitUnavoidable { dof: 0, limit, reach, two_sided: true }) =
+        plan(&input, &mut traj)
+    else {
+        panic!("expected a two-sided crossing");
+    };
+    let e = traj.position_extrema(0);
+    assert_eq!(reach, if limit == 0.6 { e.max } else { e.min });
+    let (over, under) = (e.max - 0.6, -e.min);
+    // It trades one excursion against the other: both small, and far less than either end of
+    // the braking alone goes out (the test's own stops).
+    let reference = two_sided_reference(&input, 0);
+    assert!(over.max(under) > 0.0 && over.max(under) <= 0.05 * reference, "{over} {under} vs {reference}");
+    assert!(kinematic_excess(&input, &traj) <= 1e-12);
+    check_target(&input, &traj);
+    let recovery = traj.position_limit_recovery_s().unwrap();
+    assert!(check_inside(&input, &traj, recovery) <= 1e-9);
+    // The generator follows it, says so until it is back inside, then finishes at the target.
+    let mut generator = Generator::new(1, 0.01).unwrap();
+    let mut output = Output::default();
+    let mut codes = [0usize; 2];
+    let mut finished = false;
+    for _ in 0..2000 {
+        match generator.update(&input, &mut output) {
+            ResultCode::PositionLimitUnavoidable => {
+                codes[0] += 1;
+                assert_eq!(codes[1], 0, "the code came back after the trajectory was inside");
+            }
+            ResultCode::Working => codes[1] += 1,
+            ResultCode::Finished => {
+                finished = true;
+                break;
+            }
+            other => panic!("unexpected {other:?}"),
+        }
+        output.pass_to_input(&mut input);
+    }
+    assert!(finished && codes[0] > 0 && codes[1] > 0, "{codes:?}");
+    assert!((output.new_position[0] - 0.3).abs() < 1e-9);
 }
 
 #[test]
@@ -943,7 +1054,7 @@ fn the_hardest_brake_keeps_the_velocity_limits() {
     input.max_jerk[0] = jerk;
     let mut traj = Trajectory::new();
     match plan(&input, &mut traj) {
-        Err(PlanError::PositionLimitUnavoidable { dof: 0, limit, reach }) => {
+        Err(PlanError::PositionLimitUnavoidable { dof: 0, limit, reach, two_sided: false }) => {
             assert_eq!(limit, 0.26);
             assert!((reach - stop).abs() <= 1e-9, "reach {reach} vs {stop}");
             assert!(traj.position_extrema(0).max <= reach + 1e-9, "{:?}", traj.position_extrema(0));

@@ -101,7 +101,14 @@ pub fn plan_error(py: Python<'_>, e: &PlanError) -> PyErr {
         return input_error(py, inner);
     }
     let err = PlanningError::new_err(e.to_string());
-    let _ = err.value(py).setattr("code", ResultCode::from(*e) as i32);
+    let value = err.value(py);
+    let _ = value.setattr("code", ResultCode::from(*e) as i32);
+    if let PlanError::PositionLimitUnavoidable { dof, limit, reach, two_sided } = *e {
+        let _ = value.setattr("dof", dof);
+        let _ = value.setattr("limit", limit);
+        let _ = value.setattr("reach", reach);
+        let _ = value.setattr("two_sided", two_sided);
+    }
     err
 }
 
