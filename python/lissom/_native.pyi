@@ -189,6 +189,7 @@ def plan_batch(
     trajectories: Literal[False] = False,
     min_position: npt.ArrayLike | None = None,
     max_position: npt.ArrayLike | None = None,
+    waypoints: npt.ArrayLike | None = None,
 ) -> tuple[_F64, npt.NDArray[np.int32]]: ...
 @overload
 def plan_batch(
@@ -214,6 +215,7 @@ def plan_batch(
     trajectories: Literal[True],
     min_position: npt.ArrayLike | None = None,
     max_position: npt.ArrayLike | None = None,
+    waypoints: npt.ArrayLike | None = None,
 ) -> tuple[_F64, npt.NDArray[np.int32], list[Trajectory | None]]: ...
 
 # ---- frames (crates/py/src/frames.rs) -----------------------------------------------------

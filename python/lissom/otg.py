@@ -141,6 +141,7 @@ def plan_batch(
     trajectories: Literal[False] = False,
     min_position: npt.ArrayLike | None = None,
     max_position: npt.ArrayLike | None = None,
+    waypoints: npt.ArrayLike | None = None,
 ) -> tuple[_Durations, _Codes]: ...
 
 
@@ -168,6 +169,7 @@ def plan_batch(
     trajectories: Literal[True],
     min_position: npt.ArrayLike | None = None,
     max_position: npt.ArrayLike | None = None,
+    waypoints: npt.ArrayLike | None = None,
 ) -> tuple[_Durations, _Codes, list[Trajectory | None]]: ...
 
 
@@ -194,6 +196,7 @@ def plan_batch(
     trajectories: bool = False,
     min_position: npt.ArrayLike | None = None,
     max_position: npt.ArrayLike | None = None,
+    waypoints: npt.ArrayLike | None = None,
 ) -> tuple[_Durations, _Codes] | tuple[_Durations, _Codes, list[Trajectory | None]]:
     """Plan ``n`` problems in one native call and return only their durations.
 
@@ -212,6 +215,11 @@ def plan_batch(
     ``min_position`` / ``max_position`` are optional position limits, ``(n, dofs)`` or
     ``(dofs,)`` like the other limits. A row whose current state cannot avoid crossing one
     (``POSITION_LIMIT_UNAVOIDABLE``) keeps its duration and braking trajectory.
+
+    ``waypoints`` are intermediate positions, ``(n, k, dofs)`` (``k`` per problem) or
+    ``(k, dofs)`` shared by all, each row planned as :func:`plan` plans a :class:`Problem` with
+    those waypoints (to the same bit). A row whose plan through them fails gets the failed
+    segment's code, or ``INVALID_INPUT``.
     """
     return _native.plan_batch(
         current_position=current_position,
@@ -235,4 +243,5 @@ def plan_batch(
         trajectories=trajectories,
         min_position=min_position,
         max_position=max_position,
+        waypoints=waypoints,
     )

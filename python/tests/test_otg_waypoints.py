@@ -176,3 +176,48 @@ def test_discrete_durations_and_minimum_duration_through_waypoints() -> None:
         assert abs(t / 0.01 - round(t / 0.01)) < 1e-9
     slow = otg.Problem(**problem_kw(), waypoints=WAYPOINTS, minimum_duration_s=2 * trajectory.duration_s)
     assert otg.plan(slow).duration_s == pytest.approx(2 * trajectory.duration_s, rel=1e-12)
+
+
+def test_plan_batch_through_waypoints_matches_plan_row_by_row() -> None:
+    """``plan_batch(waypoints=...)`` plans each row as ``plan`` does, to the same bit, with
+    per-row ``(n, k, dofs)`` waypoints, shared ``(k, dofs)`` ones, and position limits."""
+    rng = np.random.default_rng(20261215)
+    n, dofs, k = 6, 3, 2
+    rows = [draw(rng, dofs, k, "along", rest=False) for _ in range(n)]
+    fields = ("current_position", "current_velocity", "current_acceleration", "target_position")
+    fields += ("target_velocity", "target_acceleration", "max_velocity", "max_acceleration", "max_jerk")
+    batch = {f: np.array([kw[f] for kw, _ in rows]) for f in fields}
+    waypoints = np.array([w for _, w in rows])
+    durations, codes, trajectories = otg.plan_batch(**batch, waypoints=waypoints, trajectories=True)
+    for i, (kw, w) in enumerate(rows):
+        one = otg.plan(otg.Problem(**kw, waypoints=w))
+        assert codes[i] == 0 and durations[i] == one.duration_s, (i, codes[i], durations[i], one.duration_s)
+        check_waypoints(kw, w, trajectories[i])
+        assert np.array_equal(trajectories[i].waypoint_times_s, one.waypoint_times_s)
+        assert np.array_equal(trajectories[i].waypoint_velocities, one.waypoint_velocities)
+    # Shared waypoints and position limits that hold them all.
+    shared = waypoints[0]
+    lo, hi = np.full(dofs, -500.0), np.full(dofs, 500.0)
+    durations, codes = otg.plan_batch(**batch, waypoints=shared, min_position=lo, max_position=hi)
+    for i, (kw, _) in enumerate(rows):
+        one = otg.plan(otg.Problem(**kw, waypoints=shared, min_position=lo, max_position=hi))
+        assert codes[i] == 0 and durations[i] == one.duration_s
+    # Without waypoints the same call plans straight to the target: shorter or equal.
+    straight, _ = otg.plan_batch(**batch)
+    assert np.all(straight <= durations * (1 + 1e-12))
+
+
+def test_plan_batch_waypoints_bad_shape_and_failed_rows() -> None:
+    rng = np.random.default_rng(7)
+    kw, w = draw(rng, 2, 1, "along", rest=True)
+    batch = {f: np.array([v, v]) for f, v in kw.items() if isinstance(v, np.ndarray) and v.shape == (2,)}
+    with pytest.raises(lissom.InvalidInputError, match="waypoints"):
+        otg.plan_batch(**batch, waypoints=np.zeros((3, 1, 2)))
+    with pytest.raises(lissom.InvalidInputError, match="waypoints"):
+        otg.plan_batch(**batch, waypoints=np.zeros((1, 3)))
+    # A NaN waypoint fails its row only, as invalid input.
+    rows = np.array([w, w])
+    rows[1, 0, 0] = np.nan
+    durations, codes = otg.plan_batch(**batch, waypoints=rows)
+    assert codes[0] == 0 and np.isfinite(durations[0])
+    assert codes[1] == otg.ResultCode.INVALID_INPUT and np.isnan(durations[1])

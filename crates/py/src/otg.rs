@@ -6,12 +6,13 @@
 //! objects. Per-DoF fields accept a numpy array (fast path for 1-D float64), a list or tuple,
 //! anything numpy can convert, or a single number that is used for every DoF.
 use crate::errors::{input_error, invalid_input, plan_error, PlanningError};
-use crate::otg_waypoints::{waypoint_error, Planned};
+use crate::otg_waypoints::{waypoint_code, waypoint_error, Planned};
 use lissom_otg::{
     plan, plan_waypoints, validate, validate_waypoints, ControlInterface, DurationDiscretization, Generator,
     Input, Output, PlanError, Real, ResultCode, Synchronization, Trajectory, WaypointTrajectory, MAX_DOFS,
+    MAX_WAYPOINTS,
 };
-use numpy::ndarray::{Array2, ArrayView1, ArrayView2, ArrayViewD, Ix1, Ix2};
+use numpy::ndarray::{Array2, ArrayView1, ArrayView2, ArrayView3, ArrayViewD, Axis, Ix1, Ix2, Ix3};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyFloat, PyInt, PyList, PyTuple};
@@ -1014,6 +1015,26 @@ struct Batch<'a> {
     /// Per-row enable flags (a shared row is folded into `template`).
     enabled: Option<ArrayView2<'a, bool>>,
     minimum_duration_s: Option<ArrayView1<'a, f64>>,
+    waypoints: Option<BatchWaypoints<'a>>,
+}
+
+/// `plan_batch`'s waypoints: `k` per problem, (n, k, dofs) or one (k, dofs) set for all.
+enum BatchWaypoints<'a> {
+    Rows(ArrayView3<'a, f64>),
+    Shared(ArrayView2<'a, f64>),
+}
+
+impl BatchWaypoints<'_> {
+    /// Row `row`'s waypoints, row-major, into `out`; returns how many values.
+    fn fill(&self, row: usize, out: &mut [Real]) -> usize {
+        fn copy<'x>(values: impl Iterator<Item = &'x f64>, out: &mut [Real]) -> usize {
+            out.iter_mut().zip(values).map(|(o, x)| *o = *x).count()
+        }
+        match self {
+            BatchWaypoints::Rows(v) => copy(v.index_axis(Axis(0), row).iter(), out),
+            BatchWaypoints::Shared(v) => copy(v.iter(), out),
+        }
+    }
 }
 
 impl Batch<'_> {
@@ -1023,10 +1044,12 @@ impl Batch<'_> {
         start: usize,
         durations: &mut [f64],
         codes: &mut [i32],
-        mut kept: Option<&mut [Option<Box<Trajectory>>]>,
+        mut kept: Option<&mut [Option<Planned>]>,
     ) {
         let mut input = self.template;
         let mut trajectory = Trajectory::new();
+        let mut through = self.waypoints.as_ref().map(|_| Box::new(WaypointTrajectory::new()));
+        let mut points = [0.0; MAX_WAYPOINTS * MAX_DOFS];
         let dofs = input.dofs;
         let fill = |c: &Option<Column<'_>>, row, out: &mut [Real]| {
             if let Some(c) = c {
@@ -1062,6 +1085,23 @@ impl Batch<'_> {
             if let Some(m) = &self.minimum_duration_s {
                 input.minimum_duration_s = Some(m[row]);
             }
+            if let (Some(w), Some(wt)) = (&self.waypoints, through.as_mut()) {
+                let m = w.fill(row, &mut points);
+                match plan_waypoints(&input, &points[..m], wt) {
+                    Ok(()) => {
+                        durations[k] = wt.duration_s();
+                        codes[k] = ResultCode::Working as i32;
+                        if let Some(kept) = kept.as_deref_mut() {
+                            kept[k] = Some(Planned::Waypoints(wt.clone()));
+                        }
+                    }
+                    Err(e) => {
+                        durations[k] = Real::NAN;
+                        codes[k] = waypoint_code(&e) as i32;
+                    }
+                }
+                continue;
+            }
             let result = plan(&input, &mut trajectory);
             match result {
                 // An unavoidable position-limit crossing still has its (braking) trajectory.
@@ -1070,7 +1110,7 @@ impl Batch<'_> {
                     codes[k] =
                         result.map_or_else(|e| ResultCode::from(e) as i32, |()| ResultCode::Working as i32);
                     if let Some(kept) = kept.as_deref_mut() {
-                        kept[k] = Some(Box::new(trajectory));
+                        kept[k] = Some(Planned::Plain(Box::new(trajectory)));
                     }
                 }
                 Err(e) => {
@@ -1088,8 +1128,10 @@ impl Batch<'_> {
 /// 0 for success or the ResultCode of the failure (-100 for invalid input; -102, an
 /// unavoidable position-limit crossing, keeps its duration and braking trajectory). With
 /// `trajectories=True` a third element is the list of trajectories (None where planning
-/// failed). `min_position` / `max_position` are optional position limits like the others. The GIL is released while planning; `threads` > 1 splits the rows over that many
-/// threads.
+/// failed). `min_position` / `max_position` are optional position limits like the others.
+/// `waypoints` are (n, k, dofs) or a shared (k, dofs): each row is planned through them as
+/// `plan` plans a `Problem` with those waypoints. The GIL is released while planning;
+/// `threads` > 1 splits the rows over that many threads.
 #[pyfunction]
 #[pyo3(signature = (
     *,
@@ -1114,6 +1156,7 @@ impl Batch<'_> {
     trajectories = false,
     min_position = None,
     max_position = None,
+    waypoints = None,
 ))]
 #[allow(clippy::too_many_arguments)]
 fn plan_batch<'py>(
@@ -1139,6 +1182,7 @@ fn plan_batch<'py>(
     trajectories: bool,
     min_position: Option<&Bound<'py, PyAny>>,
     max_position: Option<&Bound<'py, PyAny>>,
+    waypoints: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyTuple>> {
     let options = Options::parse(py, control_interface, synchronization, duration_discretization, cycle_s)?;
     let cp = required_array(py, "current_position", current_position)?;
@@ -1175,6 +1219,7 @@ fn plan_batch<'py>(
         })
         .transpose()?;
     let md = batch_array(py, "minimum_duration_s", minimum_duration_s)?;
+    let wp = batch_array(py, "waypoints", waypoints)?;
 
     let col = |field: &str, a| column_of(py, field, a, n, dofs);
     let enabled_column = match en.as_ref().map(|e| e.as_array()) {
@@ -1195,6 +1240,23 @@ fn plan_batch<'py>(
         Some(v) if v.shape() == [n] => v.into_dimensionality::<Ix1>().ok(),
         Some(v) => return Err(shape_error(py, "minimum_duration_s", v.shape(), &format!("() or ({n},)"))),
     };
+    let waypoint_rows = match wp.as_ref().map(|w| w.as_array()) {
+        None => None,
+        Some(v) => {
+            let shape = v.shape().to_vec();
+            let expected = format!("({n}, k, {dofs}) or (k, {dofs}) with k <= {MAX_WAYPOINTS}");
+            let fits = |k: usize, d: usize| d == dofs && k <= MAX_WAYPOINTS;
+            match shape.len() {
+                3 if shape[0] == n && fits(shape[1], shape[2]) => {
+                    v.into_dimensionality::<Ix3>().ok().map(BatchWaypoints::Rows)
+                }
+                2 if fits(shape[0], shape[1]) => {
+                    v.into_dimensionality::<Ix2>().ok().map(BatchWaypoints::Shared)
+                }
+                _ => return Err(shape_error(py, "waypoints", &shape, &expected)),
+            }
+        }
+    };
     let batch = Batch {
         template,
         current_position: column(py, "current_position", cp.as_array(), n, dofs)?,
@@ -1212,11 +1274,13 @@ fn plan_batch<'py>(
         max_position: col("max_position", &pmax)?,
         enabled: enabled_column,
         minimum_duration_s: minimum,
+        waypoints: waypoint_rows,
     };
 
     let mut durations = vec![0.0; n];
     let mut codes = vec![0_i32; n];
-    let mut kept: Vec<Option<Box<Trajectory>>> = if trajectories { vec![None; n] } else { Vec::new() };
+    let mut kept: Vec<Option<Planned>> =
+        if trajectories { std::iter::repeat_with(|| None).take(n).collect() } else { Vec::new() };
     let threads = threads.clamp(1, 64).min(n.max(1));
     py.detach(|| {
         let chunk = n.div_ceil(threads).max(1);
@@ -1238,7 +1302,7 @@ fn plan_batch<'py>(
         let list = PyList::empty(py);
         for t in kept {
             match t {
-                Some(inner) => list.append(PyTrajectory { inner: Planned::Plain(inner) })?,
+                Some(inner) => list.append(PyTrajectory { inner })?,
                 None => list.append(py.None())?,
             }
         }

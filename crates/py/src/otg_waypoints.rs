@@ -61,6 +61,15 @@ pub fn waypoint_error(py: Python<'_>, e: &WaypointError) -> PyErr {
     }
 }
 
+/// The result code `plan_batch` reports for a failed plan through waypoints: the failed
+/// segment's own code, else invalid input.
+pub fn waypoint_code(e: &WaypointError) -> ResultCode {
+    match *e {
+        WaypointError::Segment { source, .. } => ResultCode::from(source),
+        _ => ResultCode::InvalidInput,
+    }
+}
+
 /// What a Python `Trajectory` holds.
 pub enum Planned {
     /// One `plan` result.
