@@ -25,9 +25,11 @@ is planned again with ``plan``, which must give exactly the same duration.
 
 from __future__ import annotations
 
+import json
 import os
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -314,3 +316,35 @@ def test_against_ruckig(family: str, report) -> None:
     problems = tally.we_failed + tally.invalid + tally.longer
     assert problems == 0, f"{family}: {problems} failures; first ones:\n" + "\n".join(tally.reproducers)
     assert tally.max_final_error <= FINAL_TOL
+
+
+REGRESSIONS = json.loads((Path(__file__).parent / "data" / "otg_brake_regressions.json").read_text())
+"""Problems from 1e6-problem runs of the ``ruckig_random`` and ``asymmetric`` families where a
+start outside the limits once made ours up to 86 % longer than Ruckig's (the brake with the
+least own minimum kept although another brake synchronized sooner), and one where we failed
+with -111 (the common duration minus the brake missed the DoF's feasible edge by one ulp)."""
+
+
+@pytest.mark.parametrize("k", range(len(REGRESSIONS)))
+def test_braked_starts_are_never_longer_than_ruckig(k: int) -> None:
+    kw = REGRESSIONS[k]
+    trajectory = otg.plan(otg.Problem(**kw))
+    assert check_trajectory(kw, trajectory, SAMPLES).ok()
+    assert starts_outside(kw)
+    dofs = len(kw["current_position"])
+    inp = ruckig.InputParameter(dofs)
+    for name in ("current_position", "current_velocity", "current_acceleration", "target_position"):
+        setattr(inp, name, kw[name])
+    for name in ("target_velocity", "target_acceleration", "max_velocity", "max_acceleration", "max_jerk"):
+        setattr(inp, name, kw[name])
+    for name in ("min_velocity", "min_acceleration"):
+        if kw.get(name) is not None:
+            setattr(inp, name, kw[name])
+    inp.synchronization = _SYNC[kw["synchronization"]]
+    assert kw["duration_discretization"] == "continuous" and kw.get("minimum_duration_s") is None
+    theirs = ruckig.Trajectory(dofs)
+    assert ruckig.Ruckig(dofs).calculate(inp, theirs) == ruckig.Result.Working
+    assert trajectory.duration_s <= theirs.duration * (1 + DURATION_REL_TOL), (
+        trajectory.duration_s,
+        theirs.duration,
+    )

@@ -216,7 +216,8 @@ pub(crate) fn plan_unconstrained(input: &Input, trajectory: &mut Trajectory) -> 
         // exactly the duration it found, so it is not checked again).
         let mut accepted = 0;
         // (A DoF switched to its brake counts once more per DoF.)
-        'passes: for _ in 0..(MAX_DOFS * (crate::block::MAX_BLOCKS + 3)) {
+        // (A braked DoF's gaps are those of any of its BRAKES brakes.)
+        'passes: for _ in 0..(MAX_DOFS * (BRAKES * crate::block::MAX_BLOCKS + 3)) {
             for &i in &order[..m] {
                 if accepted == m {
                     found = true;
@@ -265,6 +266,21 @@ pub(crate) fn plan_unconstrained(input: &Input, trajectory: &mut Trajectory) -> 
                             d.may_brake = false;
                         }
                     }
+                }
+                if r > t && d.brake_s > 0.0 && !velocity_interface {
+                    // Blocked at `t` after its brake: another brake leaves a different set of
+                    // durations, which may hold `t` or a sooner one (the brake with the least
+                    // minimum is not always the one that synchronizes soonest).
+                    if let Some((alt, alt_r, alt_resume)) = other_brake(d, input, i, t, r, round) {
+                        *d = alt;
+                        r = alt_r;
+                        resume = alt_resume;
+                    }
+                }
+                if r <= t && resume > t - d.brake_s {
+                    // Feasible from `resume` on, which `t - brake_s` misses by the round-off of
+                    // the subtraction only: the main profile lasts `resume`.
+                    d.own_end = Some(resume);
                 }
                 if r > t {
                     t = r;
@@ -401,6 +417,44 @@ fn best_brake(
         }
     }
     best.map(|(p, f)| (brake, p, f))
+}
+
+/// The brake strategies a braked DoF can take (position interface).
+const STRATEGIES: [Strategy; 3] = [Strategy::Hold, Strategy::Fastest, Strategy::Gentle];
+const BRAKES: usize = STRATEGIES.len();
+
+/// For braked DoF `d` (DoF `i`), blocked at the common duration `t` until `r`: the other brake
+/// whose next common duration from `t` is the soonest, if sooner than `r`, as the DoF with
+/// that brake, that duration, and its main profile's duration. The DoF's own minimum stays
+/// the least over the brakes.
+fn other_brake(
+    d: &Dof,
+    input: &Input,
+    i: usize,
+    t: Real,
+    r: Real,
+    round: impl Fn(Real) -> Real,
+) -> Option<(Dof, Real, Real)> {
+    let lim = d.problem.lim;
+    let (v0, a0) = (input.current_velocity[i], input.current_acceleration[i]);
+    let own_min = d.feasible.map_or(d.direct_min, |f| d.direct_min.min(d.brake_s + f.t_min));
+    let mut best: Option<(Dof, Real, Real)> = None;
+    for strategy in STRATEGIES {
+        let brake = position_brake_with(v0, a0, &lim, strategy);
+        if brake == d.brake {
+            continue;
+        }
+        let problem = after_brake(&brake, input, i, &lim);
+        let Some(f) = analyze_until(&problem, true) else { continue };
+        let brake_s = brake.duration();
+        let mut alt = Dof { brake, brake_s, problem, feasible: Some(f), own_end: None, direct_min: own_min, ..*d };
+        let Ok(resume) = next_feasible(&mut alt, t - brake_s) else { continue };
+        let alt_r = if resume > t - brake_s { round(brake_s + resume) } else { t };
+        if alt_r < best.as_ref().map_or(r, |b| b.1) {
+            best = Some((alt, alt_r, resume));
+        }
+    }
+    best
 }
 
 /// `e` with the index of the DoF it happened at.
