@@ -220,9 +220,11 @@ def test_generator_fed_back_samples_its_plan_without_replanning() -> None:
 
 
 REPLAN_EVERY_CYCLE_GAPS = {
-    "time": "problems 0, 3, 6, 7 and 8 of this seed leave their plan 0.003 to 1 s before the end "
-    "(several DoFs at edges of their feasible durations at once); Ruckig drifts on the same loop "
-    "too (problem 0: first plan 13.7 s, Ruckig still moving at 41 s; problem 2: Ruckig raises)",
+    "time": "problem 6 of this seed leaves its plan 0.15 s before the end: after 1270 replans the "
+    "DoFs' remaining windows of durations, each hit only within its goal tolerance, lie 1e-11 s "
+    "apart, more than the 1e-12 (relative) by which synchronized DoFs may end apart; Ruckig drifts "
+    "on the same loop too (problem 0: first plan 13.7 s, Ruckig still moving at 41 s; problem 2: "
+    "Ruckig raises)",
 }
 
 
@@ -274,36 +276,43 @@ def test_generator_replanning_every_cycle_still_arrives_on_time(synchronization:
         np.testing.assert_allclose(v_end, problem.target_velocity, atol=FINAL_TOL)
 
 
-@pytest.mark.parametrize("index", [0, 1, 2, 5, 9])
+@pytest.mark.parametrize("index", [0, 1, 2, 3, 4, 5, 7, 8, 9])
 def test_replanning_every_cycle_keeps_the_duration_where_edges_meet_by_round_off(index: int) -> None:
     """Problems of the loop above: each replan from the commanded state has exactly the
-    remaining duration of the first plan, to the end and finishing on time (problem 0: up to
-    0.05 s before its end; the others are the known gap).
+    remaining duration of the first plan (within 1e-9 s), to the end and finishing on time
+    (problem 6 is the known gap).
 
-    Problem 0: from 12.76 s on, several DoFs sit on edges of their feasible durations at once
-    (their remaining profiles are extremal) and those edges miss each other by 1e-16 to
-    1e-11 s; the synchronization used to jump to 10 s there (`within_round_off` in
-    calculator.rs). Problem 9: at 5.85 s a DoF on its last ramp into a target with
-    acceleration would overshoot a velocity limit if it stopped; it used to brake first (6.3 s
-    instead of 0.21 s) although its direct window holds the common duration (`may_brake`).
-    Problems 1, 2 and 5: in the last cycles a DoF's earliest duration is an isolated point of
-    profile existence whose reach round-off loses; the analysis now takes the fastest velocity
-    change there (`DofProblem::earliest_profile`)."""
+    Near the end several DoFs sit on edges of their feasible durations at once (their
+    remaining profiles are extremal), and each edge is found only to round-off:
+
+    * problem 0 at 12.76 s: edges missing each other by 1e-16 to 1e-11 s made the common
+      duration jump by 10 s (`within_round_off` in calculator.rs);
+    * problem 9 at 5.85 s: a DoF on its last ramp into a target with acceleration would
+      overshoot a velocity limit if it stopped; it used to brake first (6.3 s instead of
+      0.21 s) although its direct window holds the common duration (`may_brake`);
+    * problems 1, 2 and 5, in the last cycles: a DoF's earliest duration is an isolated point
+      of profile existence whose reach round-off loses (`DofProblem::earliest_profile`);
+    * problem 8 at 8.52 s: the same point with a profile but the goal a round-off outside it
+      (`Scan::earliest_with_profile`);
+    * problems 3 and 7: the DoF that sets the common duration has its minimum a round-off too
+      high, past the end of another DoF's window (`common_window_end`);
+    * problem 0 at 13.69 s: a state on the last ramp missed the direct ramp by 4e-13 in
+      velocity and took 0.73 s instead of 0.003 s (`tol::RAMP_EDGE`);
+    * problem 6 at 12.55 s: the closed-form edge of profile existence a round-off early hid
+      the window before the true edge (`reach_edge`)."""
     rng = np.random.default_rng(SEED + 3)
     problem = Batch("generator", full_states(rng, 10, 7), synchronization="time").problem(index)
     first = otg.plan(problem).duration_s
     cycle_s = 0.01
     generator = otg.Generator(dofs=7, cycle_s=cycle_s)
-    to_end = index != 0
-    last = int(np.ceil(first / cycle_s - 1e-9)) if to_end else int((first - 0.05) / cycle_s)
+    last = int(np.ceil(first / cycle_s - 1e-9))
     for k in range(1, last + 1):
         generator.reset()
         result = generator.update(problem)
         remaining = generator.trajectory.duration_s
         assert remaining == pytest.approx(first - (k - 1) * cycle_s, abs=1e-9), (k, remaining)
         result.pass_to_input(problem)
-    if to_end:
-        assert result.finished, (index, last)
+    assert result.finished, (index, last)
 
 
 def test_generator_replans_when_the_input_changes() -> None:

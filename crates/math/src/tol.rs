@@ -36,10 +36,30 @@ pub const KNOT_SNAP: Real = 8.0 * Real::EPSILON;
 /// found to round-off only (see `lissom-otg`'s `calculator.rs`, `within_round_off`).
 pub const SYNC_SLACK: Real = 1e-9;
 
+/// How far below the common duration (relative, at least 1 s) the synchronization looks for
+/// the end of a blocked DoF's window of feasible durations (`lissom-otg`'s `calculator.rs`,
+/// `common_window_end`). A DoF whose remaining profile is extremal touches the goal
+/// tangentially, so its set of durations feasible within the goal tolerance reaches below
+/// the analyzed minimum by up to the square root of that tolerance (measured: 2e-9 s at
+/// 0.19 s); every duration found there is checked feasible for every DoF directly.
+pub const SYNC_WINDOW: Real = 1e-7;
+
 /// How far (relative to the duration, at least 1 s) a synchronized DoF's end may differ from
 /// the common duration when no profile of exactly that duration exists for it and its
 /// feasible set ends or starts that close by: round-off of the set's edge.
 pub const SYNC_END: Real = 5e-13;
+
+/// Relative distance (to `1 + |v0| + |v1| + |direct gain|`) within which a velocity change is
+/// taken to be exactly the direct acceleration ramp (`lissom-otg`'s `velocity.rs`): round-off
+/// of a state sampled on a trajectory, including that trajectory's own end-state error (its
+/// polish stops below 1e-11), well inside [`FINAL_STATE`].
+pub const RAMP_EDGE: Real = 1e-11;
+
+/// Goal tolerances within which the fastest velocity change counts as reaching the goal at a
+/// DoF's earliest duration where that is an isolated point of profile existence (`lissom-otg`'s
+/// `DofProblem::earliest_profile_within`): the drift of a state replanned every cycle
+/// (measured 1.6 tolerances; at most a quarter of [`FINAL_STATE`]).
+pub const EARLIEST_GOAL: Real = 16.0;
 
 /// Segment durations below this are treated as zero-length (seconds).
 pub const TIME_EPS: Real = 1e-15;

@@ -8,13 +8,16 @@
 
 use crate::dof::DofProblem;
 use crate::velocity::most_gain_durations;
-use lissom_math::Real;
+use lissom_math::{tol, Real};
 
 /// Most blocked gaps recorded per DoF (the theory allows two; extra room for round-off).
 pub const MAX_BLOCKS: usize = 4;
 
 /// Grid points in the scan below the linear regime.
 const SCAN_POINTS: usize = 5;
+/// How far (in goal tolerances) the goal may lie outside the reach at the earliest duration
+/// for the fastest velocity change to be tried there (`Scan::earliest_with_profile`).
+const NEAR_MISS: Real = 1e6;
 
 /// The feasible durations of one DoF: `[t_min, inf)` minus open gaps.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -334,22 +337,34 @@ impl<'a> Scan<'a> {
     /// with it the shortest duration (a state sampled on the last plateau of a trajectory
     /// has such a window: its remaining time, then nothing for seconds).
     fn earliest_with_profile(&self, at_t0: Sample) -> Sample {
-        if at_t0.gap[0] != Real::NEG_INFINITY {
-            return at_t0;
-        }
-        for k in [4.0, 16.0, 64.0, 256.0, 4096.0] {
-            let t = self.t0 * (1.0 + k * Real::EPSILON) + k * Real::MIN_POSITIVE;
-            let sample = Sample::at(self.problem, t);
-            if sample.gap[0] != Real::NEG_INFINITY {
-                return sample;
+        let has_profile = |s: &Sample| s.gap[0] != Real::NEG_INFINITY;
+        let first = if has_profile(&at_t0) {
+            Some(at_t0)
+        } else {
+            [4.0, 16.0, 64.0, 256.0, 4096.0]
+                .into_iter()
+                .map(|k| {
+                    Sample::at(self.problem, self.t0 * (1.0 + k * Real::EPSILON) + k * Real::MIN_POSITIVE)
+                })
+                .find(has_profile)
+        };
+        // Where `t0` is an isolated point of profile existence (the fastest velocity change is
+        // the only profile), or round-off in the reach puts the goal just outside it while the
+        // window of feasible durations after `t0` is narrower than the grid (a state sampled
+        // on the last ramp into a target with acceleration: its remaining time, then nothing
+        // for seconds), the fastest velocity change, hitting the goal, settles it. (For a
+        // near miss only: the check costs a velocity change, and a goal far outside the reach
+        // at `t0` cannot be hit.)
+        let at_edge = Sample { t: self.t0, gap: [0.0, 0.0], edge: true };
+        match first {
+            Some(s) if s.feasible(self.tol) => s,
+            Some(s) if s.value(2) >= -NEAR_MISS * self.tol && self.problem.earliest_profile().is_some() => {
+                at_edge
             }
+            Some(s) => s,
+            None if self.problem.earliest_profile_within(tol::EARLIEST_GOAL).is_some() => at_edge,
+            None => at_t0,
         }
-        // An isolated point of profile existence: the fastest velocity change is the only
-        // profile, and it may hit the goal (a state on the last ramp of a trajectory).
-        if self.problem.earliest_profile().is_some() {
-            return Sample { t: self.t0, gap: [0.0, 0.0], edge: true };
-        }
-        at_t0
     }
 
     fn push(&mut self, s: Sample) {
@@ -615,7 +630,32 @@ fn reach_edge(problem: &DofProblem, mut a: Real, mut b: Real, a_none: bool) -> S
             let t = e * (1.0 + inside * k * 4.0 * Real::EPSILON);
             let beyond = e * (1.0 + outside * 1e-9);
             if t > lo && t < hi && !none(t) && beyond > lo && beyond < hi && none(beyond) {
-                return Sample::at(problem, t);
+                let at = Sample::at(problem, t);
+                // The closed form is exact only to round-off, and where the goal sits at the
+                // very edge of the reachable set there (a state sampled on a trajectory that
+                // ends in an extremal profile) that round-off can hide a feasible window right
+                // before the true edge: on a near miss, bisect for it.
+                let tol = problem.goal_tolerance();
+                let margin = at.value(2);
+                if margin < -tol && margin >= -NEAR_MISS * tol {
+                    let (mut with, mut without) = (t, beyond);
+                    for _ in 0..60 {
+                        let m = 0.5 * (with + without);
+                        if !(m != with && m != without) {
+                            break;
+                        }
+                        if none(m) {
+                            without = m;
+                        } else {
+                            with = m;
+                        }
+                    }
+                    let edge = Sample::at(problem, with);
+                    if edge.value(2) > margin {
+                        return edge;
+                    }
+                }
+                return at;
             }
         }
     }

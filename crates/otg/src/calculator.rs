@@ -184,6 +184,10 @@ pub(crate) fn plan_unconstrained(input: &Input, trajectory: &mut Trajectory) -> 
     // moves up, each time to the next duration some DoF can end in, so it never passes over
     // a common one; it is found when a whole pass leaves it unchanged.
     let mut t_sync: Real = 0.0;
+    // Every synchronized DoF was checked feasible at `t_sync` directly (the window-end case
+    // of the synchronization): none is held at its analyzed minimum, which may lie a
+    // round-off above.
+    let mut checked_at_t = false;
     let mut order = [0usize; MAX_DOFS];
     let mut m = 0;
     for (i, d) in dofs[..n].iter().enumerate() {
@@ -239,6 +243,25 @@ pub(crate) fn plan_unconstrained(input: &Input, trajectory: &mut Trajectory) -> 
                     }
                 }
                 let mut r = if resume > t_main { round(d.brake_s + resume) } else { t };
+                // Blocked, but feasible a round-off below `t`: the edges of the DoFs' feasible
+                // sets are each found only to round-off, so the one that set `t` may lie that
+                // much too high, past the end of this DoF's window. The window's end (bisected)
+                // is the common duration when every DoF is feasible there (checked directly,
+                // with the goal tolerance).
+                if r > t && input.duration_discretization == DurationDiscretization::Continuous {
+                    if let Some((t_down, ends)) = common_window_end(&dofs, &order[..m], i, t, minimum) {
+                        for (e, end) in dofs.iter_mut().zip(ends) {
+                            if let Some(e) = e {
+                                e.own_end = end;
+                            }
+                        }
+                        t = t_down;
+                        found = true;
+                        checked_at_t = true;
+                        break 'passes;
+                    }
+                }
+                let Some(d) = dofs[i].as_mut() else { continue };
                 if r > t && d.may_brake {
                     // The direct window is past: braking first may end sooner.
                     if let Some((brake, problem, f)) =
@@ -329,14 +352,19 @@ pub(crate) fn plan_unconstrained(input: &Input, trajectory: &mut Trajectory) -> 
                 settle(d, round(d.brake_s + t_min).max(minimum) - d.brake_s)?
             };
             // `(brake + t_min) - brake` may round below `t_min`.
-            let t_main = d.feasible.map_or(t_main, |f| t_main.max(f.t_min));
+            let t_main = match d.feasible {
+                Some(f) if !(checked_at_t && d.synchronized) => t_main.max(f.t_min),
+                _ => t_main,
+            };
             let t_main = if d.synchronized { d.own_end.unwrap_or(t_main) } else { t_main };
             let main = shape_at(&d.problem, t_main)
                 .or_else(|| {
                     // Only where the synchronization took the earliest duration for it (see
                     // `within_round_off`).
                     let slack = tol::SYNC_END * t_main.max(1.0);
-                    d.problem.earliest_profile().filter(|s| (s.duration() - t_main).abs() <= slack)
+                    d.problem
+                        .earliest_profile_within(tol::EARLIEST_GOAL)
+                        .filter(|s| (s.duration() - t_main).abs() <= slack)
                 })
                 .ok_or(PlanError::Synchronization { dof: i, duration_s: t_main + d.brake_s })?;
             let prof = &mut trajectory.profiles[i];
@@ -419,6 +447,80 @@ fn best_brake(
     best.map(|(p, f)| (brake, p, f))
 }
 
+/// The common duration just below `t`, where DoF `i` is blocked at `t` but feasible a
+/// round-off below: the end of its window, or, where some other DoF is not feasible there, the
+/// end of that DoF's window (and so on, at most once per DoF), when every synchronized DoF
+/// (`order`) is feasible there (checked directly, with the goal tolerance). A DoF feasible
+/// only within [`tol::SYNC_END`] of it ends there instead: the main-profile durations of such
+/// DoFs are returned alongside.
+fn common_window_end(
+    dofs: &[Option<Dof>],
+    order: &[usize],
+    i: usize,
+    t: Real,
+    minimum: Real,
+) -> Option<(Real, [Option<Real>; MAX_DOFS])> {
+    let end_of = |j: usize, t: Real| {
+        let d = dofs[j].as_ref()?;
+        window_end_below(d, t - d.brake_s).map(|w| d.brake_s + w)
+    };
+    let feasible_at = |e: &Dof, t: Real| {
+        let t_main = t - e.brake_s;
+        t_main >= 0.0 && e.problem.feasible(t_main)
+    };
+    let mut ends = [None; MAX_DOFS];
+    let mut t_down = end_of(i, t)?;
+    for _ in 0..2 * order.len() {
+        if t_down < minimum {
+            return None;
+        }
+        let blocking = order
+            .iter()
+            .copied()
+            .find(|&j| ends[j].is_none() && dofs[j].as_ref().is_some_and(|e| !feasible_at(e, t_down)));
+        let Some(j) = blocking else { return Some((t_down, ends)) };
+        if let Some(w) = end_of(j, t_down) {
+            t_down = w;
+            ends = [None; MAX_DOFS];
+            continue;
+        }
+        // Not feasible at all just below: maybe a round-off beside it.
+        let e = dofs[j].as_ref()?;
+        let slack = tol::SYNC_END * t_down.max(1.0);
+        let beside = [1e-3, 1e-2, 1e-1, 1.0]
+            .into_iter()
+            .flat_map(|s| [t_down + s * slack, t_down - s * slack])
+            .find(|&t_j| feasible_at(e, t_j))?;
+        ends[j] = Some(beside - e.brake_s);
+    }
+    None
+}
+
+/// Where DoF `d`'s window of feasible durations ends, when `t_main` is just past it: feasible
+/// at a point within [`tol::SYNC_WINDOW`] below `t_main` (that far below, or its analyzed
+/// minimum), at `t_main` not (bisected between; `None` if no such point is feasible).
+fn window_end_below(d: &Dof, t_main: Real) -> Option<Real> {
+    // A point of the window: that far below, or its analyzed minimum (a window can be
+    // narrower than the slack).
+    let far = t_main - tol::SYNC_WINDOW * t_main.max(1.0);
+    let t_min = d.feasible.map_or(far, |f| f.t_min);
+    let lo =
+        [far, t_min].into_iter().find(|&t| t >= far && t < t_main && t >= 0.0 && d.problem.feasible(t))?;
+    let (mut a, mut b) = (lo, t_main);
+    for _ in 0..64 {
+        let mid = 0.5 * (a + b);
+        if !(mid > a && mid < b) {
+            break;
+        }
+        if d.problem.feasible(mid) {
+            a = mid;
+        } else {
+            b = mid;
+        }
+    }
+    Some(a)
+}
+
 /// The brake strategies a braked DoF can take (position interface).
 const STRATEGIES: [Strategy; 3] = [Strategy::Hold, Strategy::Fastest, Strategy::Gentle];
 const BRAKES: usize = STRATEGIES.len();
@@ -447,7 +549,8 @@ fn other_brake(
         let problem = after_brake(&brake, input, i, &lim);
         let Some(f) = analyze_until(&problem, true) else { continue };
         let brake_s = brake.duration();
-        let mut alt = Dof { brake, brake_s, problem, feasible: Some(f), own_end: None, direct_min: own_min, ..*d };
+        let mut alt =
+            Dof { brake, brake_s, problem, feasible: Some(f), own_end: None, direct_min: own_min, ..*d };
         let Ok(resume) = next_feasible(&mut alt, t - brake_s) else { continue };
         let alt_r = if resume > t - brake_s { round(brake_s + resume) } else { t };
         if alt_r < best.as_ref().map_or(r, |b| b.1) {

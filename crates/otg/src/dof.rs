@@ -3,7 +3,7 @@
 use crate::shape::{Shape, BLEND_CAP};
 use crate::step1::Reacher;
 use crate::velocity::{append_velocity_change, most_velocity_gain, velocity_change_time, Limits};
-use lissom_math::Real;
+use lissom_math::{tol, Real};
 
 /// The quantity a DoF must hit at the end: displacement (position interface) or velocity
 /// change (velocity interface).
@@ -224,13 +224,23 @@ impl DofProblem {
     /// duration is an isolated point of profile existence, round-off can lose the reach
     /// there altogether, and this is the only way to find the profile.
     pub fn earliest_profile(&self) -> Option<Shape<BLEND_CAP>> {
+        self.earliest_profile_within(1.0)
+    }
+
+    /// [`DofProblem::earliest_profile`], hitting the goal within `goal_tolerances` of the goal
+    /// tolerance (at most a quarter of [`tol::FINAL_STATE`]). At an isolated point of profile
+    /// existence a state replanned every cycle drifts from its trajectory by the end-state
+    /// error of each plan (round-off the polish leaves): there a miss of a few tolerances is
+    /// that drift, and the polish takes it out of the end state.
+    pub fn earliest_profile_within(&self, goal_tolerances: Real) -> Option<Shape<BLEND_CAP>> {
         if self.velocity_interface {
             return None;
         }
         let mut shape = Shape::<BLEND_CAP>::new();
         let found = append_velocity_change(&mut shape, self.v0, self.a0, self.vf, self.af, &self.lim);
         let run = shape.run(self.v0, self.a0);
-        (found && (run.p - self.goal()).abs() <= self.goal_tolerance()).then_some(shape)
+        let slack = (goal_tolerances * self.goal_tolerance()).min(0.25 * tol::FINAL_STATE);
+        (found && (run.p - self.goal()).abs() <= slack).then_some(shape)
     }
 
     /// Shortest duration that reaches the end velocity and acceleration at all.

@@ -7,7 +7,7 @@
 //! the direct ramp `a0 -> a1` gives on its own.
 
 use crate::shape::Shape;
-use lissom_math::{sqrt_pos, Real};
+use lissom_math::{sqrt_pos, tol, Real};
 
 /// Per-DoF kinematic limits in the orientation being solved.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -57,8 +57,10 @@ pub fn append_velocity_change<const N: usize>(
     // At `dv == direct` the answer is the direct ramp, and just off it the other shape can be
     // far longer (with a0, a1 > 0 a dip gains velocity until it goes negative). A state
     // sampled on a trajectory that ends in a direct ramp sits on that edge up to round-off,
-    // so round-off must not push it to either side.
-    let edge = 1e-13 * (1.0 + v0.abs() + v1.abs() + direct.abs());
+    // so round-off must not push it to either side. That round-off includes the end-state
+    // error of the trajectory it was sampled on (`tol::RAMP_EDGE`): replanned every cycle, a
+    // state on the last ramp missed it by 4e-13 and took 0.73 s instead of 0.003 s.
+    let edge = tol::RAMP_EDGE * (1.0 + v0.abs() + v1.abs() + direct.abs());
     if (dv - direct).abs() <= edge {
         let sign = if a1 >= a0 { 1.0 } else { -1.0 };
         return shape.push((a1 - a0).abs() / j, sign * j);
