@@ -238,6 +238,29 @@ fn gentle_stop(p0: f64, v0: f64, a0: f64, lim: Lim) -> Option<(f64, f64)> {
     None
 }
 
+/// A trajectory that crosses a limit: inside for good after its recovery time, within the
+/// velocity and acceleration limits throughout, and at the target.
+fn check_recovered(input: &Input, traj: &Trajectory) {
+    let recovery = traj.position_limit_recovery_s().expect("recovery time set");
+    let excess = check_inside(input, traj, recovery);
+    assert!(excess <= 1e-9, "outside after recovery by {excess}: {input:?}");
+    let kinematic = kinematic_excess(input, traj);
+    assert!(kinematic <= 1e-9, "velocity or acceleration limit left by {kinematic}: {input:?}");
+    check_target(input, traj);
+}
+
+/// The hardest brake against the motion of `(p, v, a)` (up when moving or accelerating up):
+/// its farthest position, and the state where it turns.
+fn hardest_stop_along(p: f64, v: f64, a: f64, lim: Lim) -> (f64, f64, f64, f64) {
+    let up = if v != 0.0 { v > 0.0 } else { a > 0.0 };
+    if up {
+        hardest_stop_up(p, v, a, lim.amin, lim.jerk, lim.vmin)
+    } else {
+        let (r, pt, vt, at) = hardest_stop_up(-p, -v, -a, -lim.amax, lim.jerk, -lim.vmax);
+        (-r, -pt, -vt, -at)
+    }
+}
+
 /// An independent certificate that `(p, v, a)` can be brought to rest inside `[lo, hi]`
 /// (with a margin): the soonest stop, or the hardest brake in the direction of motion and
 /// then the soonest stop, stays inside and keeps the velocity limits.
@@ -247,13 +270,7 @@ fn can_rest_inside(p: f64, v: f64, a: f64, lim: Lim, lo: f64, hi: f64) -> bool {
     if inside(gentle_stop(p, v, a, lim)) {
         return true;
     }
-    let up = if v != 0.0 { v > 0.0 } else { a > 0.0 };
-    let (reach, pt, vt, at) = if up {
-        hardest_stop_up(p, v, a, lim.amin, lim.jerk, lim.vmin)
-    } else {
-        let (r, pt, vt, at) = hardest_stop_up(-p, -v, -a, -lim.amax, lim.jerk, -lim.vmax);
-        (-r, -pt, -vt, -at)
-    };
+    let (reach, pt, vt, at) = hardest_stop_along(p, v, a, lim);
     let within = |x: f64| x >= lo + m && x <= hi - m;
     within(reach) && within(p) && inside(gentle_stop(pt, vt, at, lim))
 }
@@ -291,13 +308,7 @@ fn two_sided_reference(input: &Input, dof: usize) -> f64 {
         (input.current_position[dof], input.current_velocity[dof], input.current_acceleration[dof]);
     let excursion = |r: Option<(f64, f64)>| r.map_or(f64::INFINITY, |(l, h)| (h - hi).max(lo - l).max(0.0));
     let soonest = excursion(gentle_stop(p, v, a, lim));
-    let up = if v != 0.0 { v > 0.0 } else { a > 0.0 };
-    let (reach, pt, vt, at) = if up {
-        hardest_stop_up(p, v, a, lim.amin, lim.jerk, lim.vmin)
-    } else {
-        let (r, pt, vt, at) = hardest_stop_up(-p, -v, -a, -lim.amax, lim.jerk, -lim.vmax);
-        (-r, -pt, -vt, -at)
-    };
+    let (reach, pt, vt, at) = hardest_stop_along(p, v, a, lim);
     let after = gentle_stop(pt, vt, at, lim).map(|(l, h)| (l.min(reach).min(p), h.max(reach).max(p)));
     soonest.min(excursion(after))
 }
@@ -604,12 +615,7 @@ fn run_family(family: Family, seed: u64) -> Stats {
                     excursion <= reference + 1e-9 * (1.0 + hi.abs().max(lo.abs())),
                     "two-sided excursion {excursion} beyond the reference stops' {reference}: {input:?}"
                 );
-                let recovery = traj.position_limit_recovery_s().expect("recovery time set");
-                let excess = check_inside(&input, &traj, recovery);
-                assert!(excess <= 1e-9, "outside after recovery by {excess}: {input:?}");
-                let kinematic = kinematic_excess(&input, &traj);
-                assert!(kinematic <= 1e-9, "velocity or acceleration limit left by {kinematic}: {input:?}");
-                check_target(&input, &traj);
+                check_recovered(&input, &traj);
             }
             Err(PlanError::PositionLimitUnavoidable { dof, limit, reach, two_sided: false }) => {
                 stats.unavoidable += 1;
@@ -655,12 +661,7 @@ fn run_family(family: Family, seed: u64) -> Stats {
                     }
                     stats.worst_farther = stats.worst_farther.max(over / (reach - p0).abs().max(1e-300));
                 }
-                let recovery = traj.position_limit_recovery_s().expect("recovery time set");
-                let excess = check_inside(&input, &traj, recovery);
-                assert!(excess <= 1e-9, "outside after recovery by {excess}: {input:?}");
-                let kinematic = kinematic_excess(&input, &traj);
-                assert!(kinematic <= 1e-9, "velocity or acceleration limit left by {kinematic}: {input:?}");
-                check_target(&input, &traj);
+                check_recovered(&input, &traj);
             }
             Err(PlanError::PositionLimits { dof }) => {
                 stats.not_found += 1;
