@@ -32,6 +32,16 @@ Models (process noise is white noise on the highest derivative, discretized exac
   per-axis noise on the synthetic trajectories of python/tests/test_tracking.py): still 0.37
   (0.27), constant velocity 0.37 (0.43), sinusoid 0.73 (0.74), abrupt stop 0.46 (0.79).
 
+  ``imm_modes=SWAYING_IMM_MODES`` adds a fourth mode, ``"oscillator"``: a harmonic oscillator
+  about a drifting centre whose frequency the filter learns from the motion (an extended Kalman
+  filter with the squared frequency in its state; white jerk noise ``process_noise`` in
+  m^2/s^5). It is for a target that sways back and forth; ``oscillator_frequency_hz(t_s)``
+  reports what it learnt. On the same trajectories: still 0.35, constant velocity 0.36,
+  sinusoid 0.45, abrupt stop 0.45, and 0.5 to 1 Hz sways about 0.4 where the default bank gets
+  1.0 to 1.8 (python/tests/test_tracking_oscillator.py). Not the default: on minimum-jerk
+  reaches back and forth it is as accurate but about three times as over-confident (NEES). The
+  oscillator is an IMM mode only.
+
 :class:`PoseTracker` adds an error-state filter on SO(3) with constant angular velocity
 (``angular_process_noise`` in rad^2/s^3) and gates position and orientation together.
 
@@ -46,7 +56,11 @@ from __future__ import annotations
 from lissom import _native
 from lissom._native import TRACKER_HISTORY_LEN, TrackingError
 
-__all__ = ["TRACKER_HISTORY_LEN", "PoseTracker", "PositionTracker", "TrackingError"]
+__all__ = ["SWAYING_IMM_MODES", "TRACKER_HISTORY_LEN", "PoseTracker", "PositionTracker", "TrackingError"]
+
+#: The default IMM bank plus an oscillator mode (``ImmConfig::hand_held_swaying`` in Rust), for
+#: ``PositionTracker(model="imm", imm_modes=SWAYING_IMM_MODES)``.
+SWAYING_IMM_MODES = _native.PositionTracker.swaying_imm_modes()
 
 
 class PositionTracker(_native.PositionTracker):
@@ -62,8 +76,9 @@ class PositionTracker(_native.PositionTracker):
 
     Methods: ``update(t_s, position, covariance=None) -> bool``, ``predict(t_s) -> (p, v)``,
     ``predict_state(t_s) -> (p, v, a)``, ``covariance(t_s)``, ``mode_probabilities(t_s)``,
-    ``status(t_s)``, ``reset()``. Attributes: ``last_outcome``, ``last_mahalanobis2`` (for
-    ``"imm"`` the smallest over its modes), ``last_accepted_s``, ``counts``,
+    ``oscillator_frequency_hz(t_s)``, ``status(t_s)``, ``reset()``. Attributes:
+    ``last_outcome``, ``last_mahalanobis2`` (for ``"imm"`` the smallest over its modes),
+    ``last_accepted_s``, ``counts``,
     ``gate_threshold``, ``model``, ``imm_modes``, ``state_dim``.
     """
 

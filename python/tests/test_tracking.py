@@ -95,6 +95,11 @@ def truth(kind: str, t: float) -> tuple[np.ndarray, np.ndarray]:
     raise ValueError(kind)
 
 
+def truth_at(kind, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """``truth(kind, t)`` for a named trajectory, ``kind(t)`` for a callable one."""
+    return kind(t) if callable(kind) else truth(kind, t)
+
+
 # One configuration per scenario, matched to how much the motion departs from the model.
 SCENARIOS = {
     "still": dict(model="constant_velocity", process_noise=1e-6),
@@ -111,14 +116,14 @@ IMM_RMSE_LIMIT = {"still": 0.42, "constant_velocity": 0.42, "sinusoidal": 0.78, 
 STOP_S = 3.0
 
 
-def measurements(kind: str, seed: int, duration_s: float = 10.0):
-    """(t_s, z, is_outlier) in delivery order."""
+def measurements(kind, seed: int, duration_s: float = 10.0):
+    """(t_s, z, is_outlier) in delivery order; ``kind`` is a name of ``truth`` or a callable."""
     rng = np.random.default_rng(seed)
     out = []
     t = 0.0
     while t < duration_s:
         if not out or rng.random() > 0.10:
-            p, _ = truth(kind, t)
+            p, _ = truth_at(kind, t)
             outlier = len(out) > 10 and rng.random() < 0.03
             if outlier:
                 d = rng.normal(size=3)
@@ -133,7 +138,7 @@ def measurements(kind: str, seed: int, duration_s: float = 10.0):
     return out
 
 
-def run_scenario(kind: str, seed: int, config: dict | None = None):
+def run_scenario(kind, seed: int, config: dict | None = None):
     tracker = tracking.PositionTracker(
         measurement_noise_m=SIGMA_M, initial_velocity_std_m_s=0.5, **(config or SCENARIOS[kind])
     )
@@ -149,7 +154,7 @@ def run_scenario(kind: str, seed: int, config: dict | None = None):
         else:
             n_good_rejected += not accepted
         if t > 1.0 and not late:
-            p_true, v_true = truth(kind, t)
+            p_true, v_true = truth_at(kind, t)
             p, v = tracker.predict(t)
             errors.append(p - p_true)
             if kind == "abrupt_stop" and STOP_S <= t < STOP_S + 0.2:

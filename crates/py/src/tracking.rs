@@ -55,10 +55,14 @@ pub(crate) fn parse_model(py: Python<'_>, model: &str) -> PyResult<MotionModel> 
         "constant_velocity" => Ok(MotionModel::ConstantVelocity),
         "constant_acceleration" => Ok(MotionModel::ConstantAcceleration),
         "imm" => Ok(MotionModel::Imm),
+        "oscillator" => Ok(MotionModel::Oscillator),
         other => Err(invalid(
             py,
             "model",
-            format!("model must be 'constant_velocity', 'constant_acceleration' or 'imm', got {other:?}"),
+            format!(
+                "model must be 'constant_velocity', 'constant_acceleration', 'imm' or (an IMM mode) \
+                 'oscillator', got {other:?}"
+            ),
         )),
     }
 }
@@ -68,6 +72,7 @@ fn model_name(model: MotionModel) -> &'static str {
         MotionModel::ConstantVelocity => "constant_velocity",
         MotionModel::ConstantAcceleration => "constant_acceleration",
         MotionModel::Imm => "imm",
+        MotionModel::Oscillator => "oscillator",
     }
 }
 
@@ -299,6 +304,23 @@ impl PyPositionTracker {
             return Vec::new();
         }
         c.imm_bank()
+            .modes()
+            .iter()
+            .map(|m| (model_name(m.model), m.process_noise, m.mean_sojourn_s))
+            .collect()
+    }
+
+    /// The frequency (Hz) the IMM bank's oscillator mode estimates at `t_s`; None without one.
+    fn oscillator_frequency_hz(&self, py: Python<'_>, t_s: f64) -> PyResult<Option<f64>> {
+        self.inner.oscillator_frequency_hz(t_s).map_err(|e| tracking_error(py, &e))
+    }
+
+    /// The bank for a target that also sways back and forth (`ImmConfig::hand_held_swaying`):
+    /// the default bank with an oscillator mode before the jolt, as `imm_modes`.
+    #[staticmethod]
+    #[pyo3(signature = (quiet_process_noise=DEFAULT_IMM_QUIET_PROCESS_NOISE))]
+    fn swaying_imm_modes(quiet_process_noise: f64) -> Vec<(&'static str, f64, f64)> {
+        ImmConfig::hand_held_swaying(quiet_process_noise)
             .modes()
             .iter()
             .map(|m| (model_name(m.model), m.process_noise, m.mean_sojourn_s))

@@ -21,24 +21,31 @@
 //!
 //! A constant-velocity mode keeps the acceleration pinned at zero (see [`crate::position`]):
 //! its mixed state has the acceleration rows and columns cleared, which is that model's
-//! assumption. The gate rejects a measurement that no mode explains: the smallest squared
-//! Mahalanobis distance over the modes is compared with the threshold (and reported).
+//! assumption. An oscillator mode ([`crate::oscillator`]) has one more state, the squared
+//! frequency `theta`, that the others lack: it mixes the others' `[p; v; a]` with its own
+//! `theta`, taken as independent of them (so the mixture is a proper Gaussian mixture and its
+//! covariance positive semi-definite), and the others mix only the `[p; v; a]` part.
+//!
+//! The gate rejects a measurement that no mode explains: the smallest squared Mahalanobis
+//! distance over the modes is compared with the threshold (and reported).
 //!
 //! Everything is fixed-size: at most [`IMM_MAX_MODES`] modes, no allocation.
 use crate::error::{check_non_negative, check_positive, TrackingError};
+use crate::oscillator::{Cov10, OscillatorState, State10, THETA};
 use crate::position::{Correction, Cov9, Innovation, PositionMeasurement, PositionState, State9};
 use crate::MotionModel;
 use lissom_math::Real;
 
 /// The most modes an IMM bank can have.
-pub const IMM_MAX_MODES: usize = 3;
+pub const IMM_MAX_MODES: usize = 4;
 
 /// One mode of an IMM bank: a motion model, its process noise and how long it lasts.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ImmMode {
-    /// Constant velocity or constant acceleration (not [`MotionModel::Imm`]).
+    /// Constant velocity, constant acceleration or the oscillator (not [`MotionModel::Imm`]).
     pub model: MotionModel,
-    /// Spectral density of the process noise (m^2/s^3 or m^2/s^5, as for a single model).
+    /// Spectral density of the process noise (m^2/s^3 or m^2/s^5, as for a single model; the
+    /// oscillator's is on the jerk, m^2/s^5).
     pub process_noise: Real,
     /// Mean time the target keeps moving this way before switching to another mode (s).
     pub mean_sojourn_s: Real,
@@ -58,7 +65,7 @@ impl ImmConfig {
             return Err(TrackingError::OutOfRange {
                 name: "imm_modes",
                 value: modes.len() as Real,
-                expected: "2 or 3 modes",
+                expected: "2 to 4 modes",
             });
         }
         let mut out = [modes[0]; IMM_MAX_MODES];
@@ -80,14 +87,40 @@ impl ImmConfig {
     /// mode explains it): at 0.3 m^2/s^3 measurements 5 cm off a still target are rejected.
     pub fn hand_held(quiet_process_noise: Real) -> Self {
         let mode = |model, process_noise, mean_sojourn_s| ImmMode { model, process_noise, mean_sojourn_s };
+        let jolt = mode(MotionModel::ConstantVelocity, 0.3, 0.3);
         Self {
             modes: [
                 mode(MotionModel::ConstantVelocity, quiet_process_noise, 60.0),
                 mode(MotionModel::ConstantAcceleration, 0.03, 20.0),
-                mode(MotionModel::ConstantVelocity, 0.3, 0.3),
+                jolt,
+                jolt, // unused slot
             ],
             n_modes: 3,
         }
+    }
+
+    /// [`Self::hand_held`] with a fourth mode for a target that sways back and forth:
+    ///
+    /// * sway: the harmonic oscillator with its frequency estimated online
+    ///   ([`MotionModel::Oscillator`]), jerk noise 1e-5 m^2/s^5, mean 20 s,
+    ///
+    /// placed third, before the jolt. On the synthetic trajectories of the tests (RMSE / noise,
+    /// 10 runs; python/tests/test_tracking_oscillator.py): the 0.25 Hz, 10 cm sinusoid 0.73 with
+    /// [`Self::hand_held`] to 0.45, faster sways (0.5 to 1 Hz) from 1.0-1.8 to about 0.4, while
+    /// still, gliding and the abrupt stop stay as they were or get slightly better. Why the low
+    /// jerk noise: a swing that is not a clean oscillation (its frequency and amplitude
+    /// drifting) is handed to the constant-acceleration mode by the mode probabilities, so the
+    /// sway mode can be strict (measured: such drifting sways are no worse with 1e-5 than with
+    /// 1e-4, the clean sinusoid 0.45 against 0.48). On minimum-jerk reaches back and forth it is
+    /// as accurate as [`Self::hand_held`] but about three times as over-confident (NEES), which
+    /// is why it is not the default (see that test file).
+    pub fn hand_held_swaying(quiet_process_noise: Real) -> Self {
+        let mut bank = Self::hand_held(quiet_process_noise);
+        let jolt = bank.modes[2];
+        bank.modes[2] = ImmMode { model: MotionModel::Oscillator, process_noise: 1e-5, mean_sojourn_s: 20.0 };
+        bank.modes[3] = jolt;
+        bank.n_modes = 4;
+        bank
     }
 
     /// The modes, in order.
@@ -111,7 +144,7 @@ impl ImmMode {
         if self.model == MotionModel::Imm {
             return Err(TrackingError::UnsupportedModel {
                 name: "imm_modes.model",
-                expected: "an IMM mode is constant velocity or constant acceleration",
+                expected: "an IMM mode is constant velocity, constant acceleration or oscillator",
             });
         }
         check_non_negative("imm_modes.process_noise", self.process_noise)?;
@@ -119,11 +152,92 @@ impl ImmMode {
     }
 }
 
+/// One mode's filter: linear on `[p; v; a]`, or the oscillator on `[p; v; a; theta]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum ModeState {
+    Linear(PositionState),
+    Oscillator(OscillatorState),
+}
+
+impl ModeState {
+    fn initial(
+        m: &PositionMeasurement,
+        mode: &ImmMode,
+        velocity_std_m_s: Real,
+        acceleration_std_m_s2: Real,
+    ) -> Self {
+        match mode.model {
+            MotionModel::Oscillator => Self::Oscillator(OscillatorState::initial(
+                m,
+                mode.process_noise,
+                velocity_std_m_s,
+                acceleration_std_m_s2,
+            )),
+            model => Self::Linear(PositionState::initial(
+                m,
+                model,
+                mode.process_noise,
+                velocity_std_m_s,
+                acceleration_std_m_s2,
+            )),
+        }
+    }
+
+    /// The `[p; v; a]` mean and covariance.
+    fn position_part(&self) -> (State9, Cov9) {
+        match self {
+            Self::Linear(s) => (s.x, s.p),
+            Self::Oscillator(s) => s.position_part(),
+        }
+    }
+
+    /// The 10-state mean and covariance, with `theta` from `theta_source` (independent of the
+    /// rest) for a linear mode.
+    fn augmented(&self, theta_source: &OscillatorState) -> (State10, Cov10) {
+        match self {
+            Self::Oscillator(s) => (s.x, s.p),
+            Self::Linear(s) => {
+                let theta = theta_source.x[THETA];
+                let o = OscillatorState::from_parts(
+                    s.t_s,
+                    &s.x,
+                    &s.p,
+                    theta,
+                    theta_source.p[(THETA, THETA)],
+                    theta_source.q,
+                );
+                (o.x, o.p)
+            }
+        }
+    }
+
+    fn predicted(&self, t_s: Real) -> Self {
+        match self {
+            Self::Linear(s) => Self::Linear(s.predicted(t_s)),
+            Self::Oscillator(s) => Self::Oscillator(s.predicted(t_s)),
+        }
+    }
+
+    fn innovation(&self, m: &PositionMeasurement) -> Result<Innovation, TrackingError> {
+        match self {
+            Self::Linear(s) => s.innovation(m),
+            Self::Oscillator(s) => s.innovation(m),
+        }
+    }
+
+    fn apply(&self, innovation: &Innovation, r: &nalgebra::Matrix3<Real>) -> Self {
+        match self {
+            Self::Linear(s) => Self::Linear(s.apply(innovation, r)),
+            Self::Oscillator(s) => Self::Oscillator(s.apply(innovation, r)),
+        }
+    }
+}
+
 /// The IMM filter at one time: every mode's state and the mode probabilities.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct ImmState {
     pub t_s: Real,
-    modes: [PositionState; IMM_MAX_MODES],
+    modes: [ModeState; IMM_MAX_MODES],
     /// Probability of each mode given the measurements so far (sums to 1).
     pub mu: [Real; IMM_MAX_MODES],
     mean_sojourn_s: [Real; IMM_MAX_MODES],
@@ -141,20 +255,13 @@ impl ImmState {
         acceleration_std_m_s2: Real,
     ) -> Self {
         let n = config.n_modes;
-        let first = &config.modes[0];
-        let mut modes = [PositionState::initial(
-            m,
-            first.model,
-            first.process_noise,
-            velocity_std_m_s,
-            acceleration_std_m_s2,
-        ); IMM_MAX_MODES];
+        let mut modes =
+            [ModeState::initial(m, &config.modes[0], velocity_std_m_s, acceleration_std_m_s2); IMM_MAX_MODES];
         let mut mu = [0.0; IMM_MAX_MODES];
         let mut mean_sojourn_s = [1.0; IMM_MAX_MODES];
         let total: Real = config.modes().iter().map(|c| c.mean_sojourn_s).sum();
         for (j, c) in config.modes().iter().enumerate() {
-            modes[j] =
-                PositionState::initial(m, c.model, c.process_noise, velocity_std_m_s, acceleration_std_m_s2);
+            modes[j] = ModeState::initial(m, c, velocity_std_m_s, acceleration_std_m_s2);
             mu[j] = c.mean_sojourn_s / total;
             mean_sojourn_s[j] = c.mean_sojourn_s;
         }
@@ -194,11 +301,20 @@ impl ImmState {
                 w[j] = 1.0;
             }
             out.mu[j] = c;
-            let (x, p) = mixture(&self.modes[..n], &w[..n]);
-            let mut mixed = PositionState { x, p, ..self.modes[j] };
-            if mixed.model == MotionModel::ConstantVelocity {
-                pin_acceleration(&mut mixed);
-            }
+            let mixed = match &self.modes[j] {
+                ModeState::Linear(own) => {
+                    let (x, p) = mixture(&self.modes[..n], &w[..n]);
+                    let mut mixed = PositionState { x, p, ..*own };
+                    if mixed.model == MotionModel::ConstantVelocity {
+                        pin_acceleration(&mut mixed);
+                    }
+                    ModeState::Linear(mixed)
+                }
+                ModeState::Oscillator(own) => {
+                    let (x, p) = augmented_mixture(&self.modes[..n], &w[..n], own);
+                    ModeState::Oscillator(OscillatorState { x, p, ..*own })
+                }
+            };
             out.modes[j] = mixed.predicted(t_s);
         }
         normalize(&mut out.mu[..n]);
@@ -248,7 +364,15 @@ impl ImmState {
     /// The moment-matched mixture of the modes: the estimate the tracker reports.
     pub fn combined(&self) -> PositionState {
         let (x, p) = mixture(&self.modes[..self.n], &self.mu[..self.n]);
-        PositionState { x, p, model: MotionModel::Imm, ..self.modes[0] }
+        PositionState { t_s: self.t_s, x, p, model: MotionModel::Imm, q: 0.0 }
+    }
+
+    /// The frequency estimated by the first oscillator mode (Hz), if the bank has one.
+    pub fn oscillator_frequency_hz(&self) -> Option<Real> {
+        self.modes[..self.n].iter().find_map(|m| match m {
+            ModeState::Oscillator(s) => Some(s.frequency_hz()),
+            ModeState::Linear(_) => None,
+        })
     }
 
     /// The mode probabilities (unused slots 0).
@@ -259,17 +383,36 @@ impl ImmState {
     }
 }
 
-/// Mean and covariance of a Gaussian mixture: `sum w x_i` and `sum w (P_i + d d^T)`.
-fn mixture(states: &[PositionState], weights: &[Real]) -> (State9, Cov9) {
+/// Mean and covariance of a Gaussian mixture of the modes' `[p; v; a]`: `sum w x_i` and
+/// `sum w (P_i + d d^T)`.
+fn mixture(states: &[ModeState], weights: &[Real]) -> (State9, Cov9) {
     let mut x = State9::zeros();
     for (s, &w) in states.iter().zip(weights) {
-        x += s.x * w;
+        x += s.position_part().0 * w;
     }
     let mut p = Cov9::zeros();
     for (s, &w) in states.iter().zip(weights) {
         if w > 0.0 {
-            let d = s.x - x;
-            p += (s.p + d * d.transpose()) * w;
+            let (xs, ps) = s.position_part();
+            let d = xs - x;
+            p += (ps + d * d.transpose()) * w;
+        }
+    }
+    (x, (p + p.transpose()) * 0.5)
+}
+
+/// The same for an oscillator mode's 10 states, linear modes augmented with its `theta`.
+fn augmented_mixture(states: &[ModeState], weights: &[Real], own: &OscillatorState) -> (State10, Cov10) {
+    let mut x = State10::zeros();
+    for (s, &w) in states.iter().zip(weights) {
+        x += s.augmented(own).0 * w;
+    }
+    let mut p = Cov10::zeros();
+    for (s, &w) in states.iter().zip(weights) {
+        if w > 0.0 {
+            let (xs, ps) = s.augmented(own);
+            let d = xs - x;
+            p += (ps + d * d.transpose()) * w;
         }
     }
     (x, (p + p.transpose()) * 0.5)
@@ -307,8 +450,9 @@ mod tests {
     fn mixture_of_one_state_is_that_state() {
         let s = ImmState::initial(&measurement(0.0, 1.0), &ImmConfig::hand_held(1e-5), 0.5, 2.0);
         let (x, p) = mixture(&s.modes[..1], &[1.0]);
-        assert_eq!(x, s.modes[0].x);
-        assert!((p - s.modes[0].p).abs().max() < 1e-18);
+        let (x0, p0) = s.modes[0].position_part();
+        assert_eq!(x, x0);
+        assert!((p - p0).abs().max() < 1e-18);
     }
 
     #[test]
@@ -321,7 +465,7 @@ mod tests {
         ])
         .expect("valid bank");
         let mut s = ImmState::initial(&measurement(0.0, 0.0), &config, 0.5, 2.0);
-        s.mu = [1.0, 0.0, 0.0];
+        s.mu = [1.0, 0.0, 0.0, 0.0];
         // Mixing composes: many short steps (the chain's exact two-state solution is
         // mu0(t) = 1/4 + 3/4 e^(-t (1/1 + 1/3))).
         for k in 1..=400 {
@@ -342,10 +486,11 @@ mod tests {
         }
         // The accelerating target gave the constant-acceleration mode an acceleration; the
         // constant-velocity modes still have none, mean or covariance.
-        assert!(s.modes[1].x[6] > 0.3);
+        assert!(s.modes[1].position_part().0[6] > 0.3);
         for j in [0, 2] {
-            assert_eq!(s.modes[j].x.fixed_rows::<3>(6).abs().max(), 0.0);
-            assert_eq!(s.modes[j].p.fixed_rows::<3>(6).abs().max(), 0.0);
+            let (x, p) = s.modes[j].position_part();
+            assert_eq!(x.fixed_rows::<3>(6).abs().max(), 0.0);
+            assert_eq!(p.fixed_rows::<3>(6).abs().max(), 0.0);
         }
         assert!(s.mu[1] > s.mu[0]);
     }

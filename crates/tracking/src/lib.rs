@@ -4,7 +4,8 @@
 //! * [`PositionTracker`]: constant-velocity or constant-acceleration model, exact
 //!   discretization for any time step ([`MotionModel`]), or an interacting multiple model
 //!   bank of them ([`MotionModel::Imm`], [`ImmConfig`]) for targets that alternate between
-//!   resting, gliding, swaying and stopping.
+//!   resting, gliding, swaying and stopping; [`ImmConfig::hand_held_swaying`] adds a harmonic
+//!   oscillator mode that learns the sway's frequency ([`crate::oscillator`]).
 //! * [`PoseTracker`]: the position filter plus an error-state filter on SO(3) with constant
 //!   angular velocity; [`PoseEstimate::frame_motion`] feeds the moving-frame composition of
 //!   `lissom-frames` (control mode 2).
@@ -26,6 +27,7 @@ mod error;
 pub mod gate;
 pub mod imm;
 mod orientation;
+pub mod oscillator;
 mod position;
 mod timeline;
 mod tracker;

@@ -24,6 +24,10 @@ pub enum MotionModel {
     /// constant-velocity and constant-acceleration filters; `process_noise` is its first,
     /// quiet mode's (m^2/s^3 for the default bank's constant velocity). See [`crate::imm`].
     Imm,
+    /// A harmonic oscillator about a drifting centre with its frequency estimated online, driven
+    /// by white jerk noise (`process_noise` in m^2/s^5): a mode of an IMM bank
+    /// ([`ImmConfig::hand_held_swaying`]), not a model of its own. See [`crate::oscillator`].
+    Oscillator,
 }
 
 impl MotionModel {
@@ -32,7 +36,7 @@ impl MotionModel {
     pub fn order(self) -> usize {
         match self {
             Self::ConstantVelocity => 2,
-            Self::ConstantAcceleration | Self::Imm => 3,
+            Self::ConstantAcceleration | Self::Imm | Self::Oscillator => 3,
         }
     }
 
@@ -144,6 +148,14 @@ impl PositionTrackerConfig {
         check_non_negative("initial_acceleration_std_m_s2", self.initial_acceleration_std_m_s2)?;
         check_positive("lost_after_s", self.lost_after_s)?;
         check_finite("gate_probability", &[self.gate_probability])?;
+        if self.model == MotionModel::Oscillator {
+            // Alone, the oscillator cannot follow a stop or a glide (it must first learn that the
+            // frequency is 0); it is meant to sit beside the polynomial modes of a bank.
+            return Err(TrackingError::UnsupportedModel {
+                name: "model",
+                expected: "the oscillator is a mode of an IMM bank (model Imm, imm), not a model of its own",
+            });
+        }
         if self.model == MotionModel::Imm {
             self.imm.validate()?;
         }
@@ -458,6 +470,16 @@ impl PositionTracker {
                 Ok(mu)
             }
             PositionCore::Imm(core) => Ok(core.timeline.state_at(t_s)?.mode_probabilities()),
+        }
+    }
+
+    /// The frequency (Hz) the IMM bank's oscillator mode estimates at `t_s`; `None` for a bank
+    /// without one or a single model.
+    pub fn oscillator_frequency_hz(&self, t_s: Real) -> Result<Option<Real>, TrackingError> {
+        check_time(t_s)?;
+        match &self.core {
+            PositionCore::Single(core) => core.timeline.state_at(t_s).map(|_| None),
+            PositionCore::Imm(core) => Ok(core.timeline.state_at(t_s)?.oscillator_frequency_hz()),
         }
     }
 

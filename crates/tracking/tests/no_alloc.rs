@@ -14,6 +14,9 @@ fn no_allocation_per_call() {
     let mut tracker = PositionTracker::new(cfg).expect("config");
     let mut imm =
         PositionTracker::new(PositionTrackerConfig::new(MotionModel::Imm, 0.005, 1e-5)).expect("config");
+    let mut swaying_cfg = PositionTrackerConfig::new(MotionModel::Imm, 0.005, 1e-5);
+    swaying_cfg.imm = ImmConfig::hand_held_swaying(1e-5);
+    let mut swaying = PositionTracker::new(swaying_cfg).expect("config");
     let pose_cfg = PoseTrackerConfig::new(cfg, 0.02, 0.5);
     let mut pose_tracker = PoseTracker::new(pose_cfg).expect("config");
     let mut graph = FrameGraph::new(0.01).expect("graph");
@@ -32,6 +35,9 @@ fn no_allocation_per_call() {
             let _ = imm.update(t_meas, &p).expect("ok");
             checksum += imm.predict(t + 0.1).expect("ok").position_m.x;
             checksum += imm.mode_probabilities(t + 0.1).expect("ok")[1];
+            let _ = swaying.update(t_meas, &p).expect("ok");
+            checksum += swaying.predict(t + 0.1).expect("ok").position_m.x;
+            checksum += swaying.oscillator_frequency_hz(t + 0.1).expect("ok").unwrap_or(0.0);
             let pose = Pose::from_parts(
                 Translation3::from(p),
                 UnitQuaternion::from_scaled_axis(Vector3::new(0.0, 0.0, 0.3 * t)),
