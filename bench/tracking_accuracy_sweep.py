@@ -20,7 +20,9 @@ default bank (one configuration for everything). ``bound`` is the constant-accel
 filter's own steady-state position standard deviation at 20 Hz for the best process noise of
 the cell, relative to the noise: what a filter matched to motions of that jerk can claim. The
 NEES columns are the IMM's mean normalized squared position error (3 degrees of freedom, so 3
-when its covariance is honest; far above 3 it is over-confident).
+when its covariance is honest; far above 3 it is over-confident). The ``sway`` columns are the
+IMM with ``tracking.SWAYING_IMM_MODES`` (the default bank plus a harmonic-oscillator mode that
+learns the frequency online), its capture and control errors and NEES.
 
 Why the sweep: how fast does a hand move during a hand-over? Point-to-point arm movements of
 intermediate speed last about 0.5 s (Nagasaki 1989, Exp Brain Res 74:319-326) with a
@@ -189,30 +191,35 @@ def main() -> None:
     ca = [dict(model="constant_acceleration", process_noise=q) for q in CA_Q]
     header = (
         "| motion | peak speed m/s | peak jerk m/s^3 | CV capture | CV control | CA capture | "
-        "CA control | CA q | bound | IMM capture | IMM control | IMM NEES capture | IMM NEES control |"
+        "CA control | CA q | bound | IMM capture | IMM control | IMM NEES capture | IMM NEES control | "
+        "sway capture | sway control | sway NEES capture | sway NEES control |"
     )
-    lines = [header, "|" + "---|" * 13]
+    lines = [header, "|" + "---|" * 17]
     raw = [
         "motion,peak_speed,peak_jerk,cv_capture,cv_control,ca_capture,ca_control,ca_q,bound,"
-        "imm_capture,imm_control,imm_nees_capture,imm_nees_control"
+        "imm_capture,imm_control,imm_nees_capture,imm_nees_control,"
+        "sway_capture,sway_control,sway_nees_capture,sway_nees_control"
     ]
+    sway = dict(model="imm", imm_modes=tracking.SWAYING_IMM_MODES)
     print(header, flush=True)
     for name, truth, v_peak, j_peak in cells():
         cv_cap, cv_ctl, _ = best(cv, truth, args.seeds)
         ca_cap, ca_ctl, ca_c = best(ca, truth, args.seeds)
         imm_cap, imm_ctl, imm_nees_cap, imm_nees_ctl = mean_over_seeds(dict(model="imm"), truth, args.seeds)
+        sw_cap, sw_ctl, sw_nees_cap, sw_nees_ctl = mean_over_seeds(sway, truth, args.seeds)
         bound = steady_state_std_ratio(ca_c["process_noise"])
         row = (
             f"| {name} | {v_peak:.2f} | {j_peak:.3g} | {cv_cap:.2f} | {cv_ctl:.2f} | {ca_cap:.2f} | "
             f"{ca_ctl:.2f} | {ca_c['process_noise']:g} | {bound:.2f} | {imm_cap:.2f} | {imm_ctl:.2f} | "
-            f"{imm_nees_cap:.1f} | {imm_nees_ctl:.1f} |"
+            f"{imm_nees_cap:.1f} | {imm_nees_ctl:.1f} | {sw_cap:.2f} | {sw_ctl:.2f} | {sw_nees_cap:.1f} | "
+            f"{sw_nees_ctl:.1f} |"
         )
         print(row, flush=True)
         lines.append(row)
         raw.append(
             f"{name},{v_peak:.4f},{j_peak:.4g},{cv_cap:.4f},{cv_ctl:.4f},{ca_cap:.4f},{ca_ctl:.4f},"
             f"{ca_c['process_noise']:g},{bound:.4f},{imm_cap:.4f},{imm_ctl:.4f},{imm_nees_cap:.3f},"
-            f"{imm_nees_ctl:.3f}"
+            f"{imm_nees_ctl:.3f},{sw_cap:.4f},{sw_ctl:.4f},{sw_nees_cap:.3f},{sw_nees_ctl:.3f}"
         )
     if args.out:
         args.out.mkdir(parents=True, exist_ok=True)

@@ -34,6 +34,14 @@ below the noise" (under 0.5) holds only for motions gentler than about 0.1 Hz at
 within the time the motion stays predictable to average the noise further.
 ``test_sinusoid_error_is_the_filters_own_accuracy`` pins this for the sinusoid.
 
+That floor is the polynomial models'. A model that predicts the changing acceleration gets
+under it: the IMM bank ``tracking.SWAYING_IMM_MODES``, the default bank plus a harmonic
+oscillator whose frequency it learns online, reaches 0.35, 0.35, 0.45, 0.45 on the four
+trajectories here, 0.3-0.5 at capture for 0.25-1 Hz sways of 2-20 cm and 0.4-0.6 at the control
+times (python/tests/test_tracking_oscillator.py; the sweep rerun in
+bench/runs/2026-12-14-tracking-oscillator). It is not the default bank: on minimum-jerk reaches
+back and forth it is as accurate but about three times as over-confident.
+
 How fast a hand moves. Point-to-point arm movements of intermediate speed last about 0.5 s
 (Nagasaki 1989, "Asymmetric velocity and acceleration profiles of human arm movements", Exp
 Brain Res 74:319-326) with a bell-shaped, minimum-jerk-like speed profile (Atkeson and
