@@ -31,6 +31,11 @@ def cases():
         "position",
     )
     yield "position_imm", lambda: tracking.PositionTracker(model="imm"), "position"
+    yield (
+        "position_imm_swaying",
+        lambda: tracking.PositionTracker(model="imm", imm_modes=tracking.SWAYING_IMM_MODES),
+        "position",
+    )
     yield "pose_cv", lambda: tracking.PoseTracker(process_noise=0.01, angular_process_noise=0.01), "pose"
 
 
@@ -111,9 +116,17 @@ def main() -> None:
     def median_ns(case: str, op: str) -> float:
         return float(np.median([r[3] for r in rows if r[0] == case and r[1] == op]))
 
-    lines += ["", "| operation | position_imm / position_cv (medians) |", "|---|---|"]
+    lines += [
+        "",
+        "| operation | position_imm / position_cv (medians) | position_imm_swaying / position_cv |",
+        "|---|---|---|",
+    ]
     for op in ("update", "update_late", "predict"):
-        lines.append(f"| {op} | {median_ns('position_imm', op) / median_ns('position_cv', op):.2f} |")
+        cv = median_ns("position_cv", op)
+        lines.append(
+            f"| {op} | {median_ns('position_imm', op) / cv:.2f} | "
+            f"{median_ns('position_imm_swaying', op) / cv:.2f} |"
+        )
     (out / "summary.md").write_text("\n".join(lines) + "\n")
     try:
         rev = subprocess.run(

@@ -191,6 +191,28 @@ impl ModeState {
         }
     }
 
+    /// Adds `w` times the `[p; v; a]` mean to `x` (in place: no copy of the state).
+    fn add_weighted_mean(&self, w: Real, x: &mut State9) {
+        match self {
+            Self::Linear(s) => *x += s.x * w,
+            Self::Oscillator(s) => *x += s.x.fixed_rows::<9>(0) * w,
+        }
+    }
+
+    /// Adds `w (P + d d^T)`, `d` the `[p; v; a]` mean's offset from `mean`, to `p`.
+    fn add_weighted_spread(&self, w: Real, mean: &State9, p: &mut Cov9) {
+        match self {
+            Self::Linear(s) => {
+                let d = s.x - mean;
+                *p += (s.p + d * d.transpose()) * w;
+            }
+            Self::Oscillator(s) => {
+                let d = s.x.fixed_rows::<9>(0) - mean;
+                *p += (s.p.fixed_view::<9, 9>(0, 0) + d * d.transpose()) * w;
+            }
+        }
+    }
+
     /// The 10-state mean and covariance, with `theta` from `theta_source` (independent of the
     /// rest) for a linear mode.
     fn augmented(&self, theta_source: &OscillatorState) -> (State10, Cov10) {
@@ -388,14 +410,12 @@ impl ImmState {
 fn mixture(states: &[ModeState], weights: &[Real]) -> (State9, Cov9) {
     let mut x = State9::zeros();
     for (s, &w) in states.iter().zip(weights) {
-        x += s.position_part().0 * w;
+        s.add_weighted_mean(w, &mut x);
     }
     let mut p = Cov9::zeros();
     for (s, &w) in states.iter().zip(weights) {
         if w > 0.0 {
-            let (xs, ps) = s.position_part();
-            let d = xs - x;
-            p += (ps + d * d.transpose()) * w;
+            s.add_weighted_spread(w, &x, &mut p);
         }
     }
     (x, (p + p.transpose()) * 0.5)
