@@ -183,7 +183,8 @@ impl ModeState {
         }
     }
 
-    /// The `[p; v; a]` mean and covariance.
+    /// The `[p; v; a]` mean and covariance (a copy; the filter itself works in place).
+    #[cfg(test)]
     fn position_part(&self) -> (State9, Cov9) {
         match self {
             Self::Linear(s) => (s.x, s.p),

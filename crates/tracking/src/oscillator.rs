@@ -180,6 +180,7 @@ impl OscillatorState {
     }
 
     /// The `[p; v; a]` part (mean and covariance).
+    #[cfg(test)]
     pub fn position_part(&self) -> (State9, Cov9) {
         (self.x.fixed_rows::<9>(0).into_owned(), self.p.fixed_view::<9, 9>(0, 0).into_owned())
     }
