@@ -34,6 +34,14 @@ below the noise" (under 0.5) holds only for motions gentler than about 0.1 Hz at
 within the time the motion stays predictable to average the noise further.
 ``test_sinusoid_error_is_the_filters_own_accuracy`` pins this for the sinusoid.
 
+That floor is the polynomial models'. A model that predicts the changing acceleration gets
+under it: the IMM bank ``tracking.SWAYING_IMM_MODES``, the default bank plus a harmonic
+oscillator whose frequency it learns online, reaches 0.35, 0.35, 0.45, 0.45 on the four
+trajectories here, 0.3-0.5 at capture for 0.25-1 Hz sways of 2-20 cm and 0.4-0.6 at the control
+times (python/tests/test_tracking_oscillator.py; the sweep rerun in
+bench/runs/2026-12-14-tracking-oscillator). It is not the default bank: on minimum-jerk reaches
+back and forth it is as accurate but about three times as over-confident.
+
 How fast a hand moves. Point-to-point arm movements of intermediate speed last about 0.5 s
 (Nagasaki 1989, "Asymmetric velocity and acceleration profiles of human arm movements", Exp
 Brain Res 74:319-326) with a bell-shaped, minimum-jerk-like speed profile (Atkeson and
@@ -95,6 +103,11 @@ def truth(kind: str, t: float) -> tuple[np.ndarray, np.ndarray]:
     raise ValueError(kind)
 
 
+def truth_at(kind, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """``truth(kind, t)`` for a named trajectory, ``kind(t)`` for a callable one."""
+    return kind(t) if callable(kind) else truth(kind, t)
+
+
 # One configuration per scenario, matched to how much the motion departs from the model.
 SCENARIOS = {
     "still": dict(model="constant_velocity", process_noise=1e-6),
@@ -111,14 +124,14 @@ IMM_RMSE_LIMIT = {"still": 0.42, "constant_velocity": 0.42, "sinusoidal": 0.78, 
 STOP_S = 3.0
 
 
-def measurements(kind: str, seed: int, duration_s: float = 10.0):
-    """(t_s, z, is_outlier) in delivery order."""
+def measurements(kind, seed: int, duration_s: float = 10.0):
+    """(t_s, z, is_outlier) in delivery order; ``kind`` is a name of ``truth`` or a callable."""
     rng = np.random.default_rng(seed)
     out = []
     t = 0.0
     while t < duration_s:
         if not out or rng.random() > 0.10:
-            p, _ = truth(kind, t)
+            p, _ = truth_at(kind, t)
             outlier = len(out) > 10 and rng.random() < 0.03
             if outlier:
                 d = rng.normal(size=3)
@@ -133,7 +146,7 @@ def measurements(kind: str, seed: int, duration_s: float = 10.0):
     return out
 
 
-def run_scenario(kind: str, seed: int, config: dict | None = None):
+def run_scenario(kind, seed: int, config: dict | None = None):
     tracker = tracking.PositionTracker(
         measurement_noise_m=SIGMA_M, initial_velocity_std_m_s=0.5, **(config or SCENARIOS[kind])
     )
@@ -149,7 +162,7 @@ def run_scenario(kind: str, seed: int, config: dict | None = None):
         else:
             n_good_rejected += not accepted
         if t > 1.0 and not late:
-            p_true, v_true = truth(kind, t)
+            p_true, v_true = truth_at(kind, t)
             p, v = tracker.predict(t)
             errors.append(p - p_true)
             if kind == "abrupt_stop" and STOP_S <= t < STOP_S + 0.2:
