@@ -61,6 +61,12 @@ pub const RAMP_EDGE: Real = 1e-11;
 /// (measured 1.6 tolerances; at most a quarter of [`FINAL_STATE`]).
 pub const EARLIEST_GOAL: Real = 16.0;
 
+/// Relative precision in time to which an edge of a DoF's feasible durations is located
+/// (`lissom-otg`'s `block.rs`, `crossing`): a gap within the goal tolerance is not enough
+/// where it changes slowly with the duration (tiny motions), since durations are compared
+/// with Ruckig's to 1e-9.
+pub const EDGE_TIME: Real = 1e-11;
+
 /// Segment durations below this are treated as zero-length (seconds).
 pub const TIME_EPS: Real = 1e-15;
 

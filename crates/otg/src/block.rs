@@ -139,7 +139,15 @@ fn crossing(problem: &DofProblem, which: usize, mut a: Sample, mut b: Sample, to
         // final state then misses by at most that much, far inside the stated precision).
         // Against an end without any profile (-inf) the value says nothing about how far the
         // edge is (it can be a flat stretch of a tiny motion): only the bracket decides.
-        let by_value = fm.abs() <= 0.5 * tol && fa.is_finite() && fb.is_finite();
+        // In a tiny motion the gap changes so slowly with the duration that a value within
+        // the tolerance can still lie far from the edge in time (1e-8 s in 0.01 s): the value
+        // converges only once the secant slope also puts the edge within
+        // `tol::EDGE_TIME` of the duration.
+        let slope = ((fb - fa) / (b.t - a.t)).abs();
+        let by_value = fm.abs() <= 0.5 * tol
+            && fa.is_finite()
+            && fb.is_finite()
+            && fm.abs() <= slope * tol::EDGE_TIME * t.abs();
         let converged = by_value || (t - last).abs() <= 4.0 * Real::EPSILON * t.abs();
         if converged && fm >= -tol {
             return Sample { edge: true, ..m.completed(problem) };
