@@ -264,12 +264,6 @@ def run_batch(batch: Batch, tally: Tally) -> None:
             tally.tmin_differs += 1
 
 
-# Families where most starts sit on a limit, so most problems begin with a brake.
-BRAKE_DOMINATED = {"on_limits"}
-# How much longer than Ruckig's a braked trajectory may be. Measured at the default trials:
-# 18 of 25855 ruckig_random problems, one of them 88 % longer (the rest a few percent).
-MAX_BRAKING_EXCESS = 1.0
-
 # Known gaps, each a real failure of ours that these tests keep showing (strict: a fix makes
 # the test report XPASS and fail until the mark is removed).
 KNOWN_GAPS: dict[str, str] = {}
@@ -306,14 +300,10 @@ def test_against_ruckig(family: str, report) -> None:
         f"{'':23s} brake: {tally.longer_braking} longer from outside the limits, by at most "
         f"{100 * tally.max_braking_excess:.2f} %",
     )
-    # A start outside the limits is braked back into them first. Our brake stops at the first
-    # safe state and never carries the velocity past the opposite limit; Ruckig's ends
-    # elsewhere, so from such starts either can be the shorter. That difference is bounded here
-    # (share of the family and size), not asserted away.
-    if family not in BRAKE_DOMINATED:
-        assert tally.longer_braking <= 0.01 * n, f"{family}: {tally.longer_braking} braked problems longer"
-    assert tally.max_braking_excess <= MAX_BRAKING_EXCESS, (family, tally.max_braking_excess)
-    problems = tally.we_failed + tally.invalid + tally.longer
+    # A start outside the limits is braked back into them first, by one of three brakes (the
+    # one that synchronizes soonest); counted apart to say where a longer duration came from,
+    # but it fails like any other.
+    problems = tally.we_failed + tally.invalid + tally.longer + tally.longer_braking
     assert problems == 0, f"{family}: {problems} failures; first ones:\n" + "\n".join(tally.reproducers)
     assert tally.max_final_error <= FINAL_TOL
 
