@@ -29,13 +29,12 @@
 use crate::error::TrackingError;
 use crate::position::{Cov9, Innovation, PositionMeasurement, PositionState, State9};
 use lissom_math::Real;
-use nalgebra::{Cholesky, Matrix3, SMatrix, SVector};
+use nalgebra::{Matrix3, SMatrix, SVector};
 
 /// The state `[p; v; a; theta]`.
 pub(crate) type State10 = SVector<Real, 10>;
 /// Its covariance.
 pub(crate) type Cov10 = SMatrix<Real, 10, 10>;
-type Gain10 = SMatrix<Real, 10, 3>;
 
 /// Index of `theta` in the state.
 pub(crate) const THETA: usize = 9;
@@ -221,29 +220,16 @@ impl OscillatorState {
 
     /// Innovation, its covariance's Cholesky factor, and the squared Mahalanobis distance.
     pub fn innovation(&self, m: &PositionMeasurement) -> Result<Innovation, TrackingError> {
-        let y = m.position_m - self.x.fixed_rows::<3>(0);
-        let s = self.p.fixed_view::<3, 3>(0, 0) + m.covariance_m2;
-        let chol = Cholesky::new(s).ok_or(TrackingError::Numerical {
-            what: "oscillator innovation covariance is not positive definite",
-        })?;
-        let mahalanobis2 = y.dot(&chol.solve(&y));
-        Ok(Innovation { y, chol, mahalanobis2 })
+        Innovation::of(&self.x, &self.p, m, "oscillator innovation covariance is not positive definite")
     }
 
     /// The state corrected by an innovation (Joseph form), `theta` kept in `[0, theta_max]`.
     pub fn apply(&self, innovation: &Innovation, r: &Matrix3<Real>) -> Self {
-        let Innovation { y, chol, .. } = innovation;
-        let pht: Gain10 = self.p.fixed_columns::<3>(0).into_owned();
-        let k: Gain10 = chol.solve(&pht.transpose()).transpose();
-        let mut x = self.x + k * y;
+        let (mut x, p) = innovation.correct(&self.x, &self.p, r);
         // The projection onto the model's range: a negative theta would be an unstable
         // (exponential) motion, which no held object makes.
         x[THETA] = x[THETA].clamp(0.0, theta_of_frequency(MAX_FREQUENCY_HZ));
-        let mut kh = Cov10::zeros();
-        kh.fixed_columns_mut::<3>(0).copy_from(&k);
-        let i_kh = Cov10::identity() - kh;
-        let p = i_kh * self.p * i_kh.transpose() + k * r * k.transpose();
-        Self { x, p: (p + p.transpose()) * 0.5, ..*self }
+        Self { x, p, ..*self }
     }
 }
 

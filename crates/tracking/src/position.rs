@@ -24,7 +24,6 @@ pub type State9 = SVector<Real, 9>;
 /// The state covariance.
 pub type Cov9 = SMatrix<Real, 9, 9>;
 type Mat3 = nalgebra::Matrix3<Real>;
-type Gain = SMatrix<Real, 9, 3>;
 
 /// A position measurement: where the object was seen, when, and how sure.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -80,6 +79,41 @@ pub(crate) struct Innovation {
     pub mahalanobis2: Real,
 }
 
+impl Innovation {
+    /// The innovation of measurement `m` against a state `x` (covariance `p`) whose first three
+    /// entries are the measured position; `what` names the filter in the error.
+    pub fn of<const N: usize>(
+        x: &SVector<Real, N>,
+        p: &SMatrix<Real, N, N>,
+        m: &PositionMeasurement,
+        what: &'static str,
+    ) -> Result<Self, TrackingError> {
+        let y = m.position_m - x.fixed_rows::<3>(0);
+        let s = p.fixed_view::<3, 3>(0, 0) + m.covariance_m2;
+        let chol = Cholesky::new(s).ok_or(TrackingError::Numerical { what })?;
+        let mahalanobis2 = y.dot(&chol.solve(&y));
+        Ok(Self { y, chol, mahalanobis2 })
+    }
+
+    /// The Joseph-form correction of that state (measurement covariance `r`): `x + K y` and
+    /// `(I - K H) P (I - K H)^T + K R K^T`, re-symmetrized, with `K = P H^T S^-1` and `H`
+    /// selecting the first three entries.
+    pub fn correct<const N: usize>(
+        &self,
+        x: &SVector<Real, N>,
+        p: &SMatrix<Real, N, N>,
+        r: &Mat3,
+    ) -> (SVector<Real, N>, SMatrix<Real, N, N>) {
+        let pht: SMatrix<Real, N, 3> = p.fixed_columns::<3>(0).into_owned();
+        let k: SMatrix<Real, N, 3> = self.chol.solve(&pht.transpose()).transpose();
+        let mut kh = SMatrix::<Real, N, N>::zeros();
+        kh.fixed_columns_mut::<3>(0).copy_from(&k);
+        let i_kh = SMatrix::<Real, N, N>::identity() - kh;
+        let p = i_kh * p * i_kh.transpose() + k * r * k.transpose();
+        (x + k * self.y, (p + p.transpose()) * 0.5)
+    }
+}
+
 /// Result of a correction: the corrected state (when accepted) and the squared Mahalanobis
 /// distance of the innovation.
 pub(crate) struct Correction<S> {
@@ -126,13 +160,7 @@ impl PositionState {
 
     /// Innovation, its covariance's Cholesky factor, and the squared Mahalanobis distance.
     pub fn innovation(&self, m: &PositionMeasurement) -> Result<Innovation, TrackingError> {
-        let y = m.position_m - self.x.fixed_rows::<3>(0);
-        let s = self.p.fixed_view::<3, 3>(0, 0) + m.covariance_m2;
-        let chol = Cholesky::new(s).ok_or(TrackingError::Numerical {
-            what: "position innovation covariance is not positive definite",
-        })?;
-        let mahalanobis2 = y.dot(&chol.solve(&y));
-        Ok(Innovation { y, chol, mahalanobis2 })
+        Innovation::of(&self.x, &self.p, m, "position innovation covariance is not positive definite")
     }
 
     /// The state corrected by `m` (taken at the state's own time) unless the squared
@@ -147,16 +175,8 @@ impl PositionState {
     }
 
     pub fn apply(&self, innovation: &Innovation, r: &Mat3) -> Self {
-        let Innovation { y, chol, .. } = innovation;
-        // K = P H^T S^-1, with H selecting the first three states.
-        let pht: Gain = self.p.fixed_columns::<3>(0).into_owned();
-        let k: Gain = chol.solve(&pht.transpose()).transpose();
-        let x = self.x + k * y;
-        let mut kh = Cov9::zeros();
-        kh.fixed_columns_mut::<3>(0).copy_from(&k);
-        let i_kh = Cov9::identity() - kh;
-        let p = i_kh * self.p * i_kh.transpose() + k * r * k.transpose();
-        Self { x, p: (p + p.transpose()) * 0.5, ..*self }
+        let (x, p) = innovation.correct(&self.x, &self.p, r);
+        Self { x, p, ..*self }
     }
 }
 
