@@ -552,29 +552,14 @@ impl ViaProblem {
         if self.open && best.is_some() {
             let step = 1.0 / FALLBACK_STEPS as Real;
             let k = best_k as Real;
-            let (mut a, mut b) = (((k - 1.0) * step).max(0.0), ((k + 1.0) * step).min(1.0));
-            const G: Real = 0.618_033_988_749_894_8;
-            let eval = |frac: Real, best: &mut Option<(Via, Real)>| {
+            golden_section(((k - 1.0) * step).max(0.0), ((k + 1.0) * step).min(1.0), |frac| {
                 let c = self.prefix_candidate(&hardest, frac, approaches);
                 let e = c.as_ref().map_or(Real::INFINITY, |c| c.1);
-                if let Some(c) = c.filter(|c| less_out(c, best, tol)) {
-                    *best = Some(c);
+                if let Some(c) = c.filter(|c| less_out(c, &best, tol)) {
+                    best = Some(c);
                 }
                 e
-            };
-            let (mut x1, mut x2) = (b - G * (b - a), a + G * (b - a));
-            let (mut f1, mut f2) = (eval(x1, &mut best), eval(x2, &mut best));
-            for _ in 0..REFINE {
-                if f1 <= f2 {
-                    (b, x2, f2) = (x2, x1, f1);
-                    x1 = b - G * (b - a);
-                    f1 = eval(x1, &mut best);
-                } else {
-                    (a, x1, f1) = (x1, x2, f2);
-                    x2 = a + G * (b - a);
-                    f2 = eval(x2, &mut best);
-                }
-            }
+            });
         }
         // A crossing DoF goes least far out at an end of the prefixes that fit: the longest
         // one that still keeps the other limit (a longer brake turns harder and swings back
@@ -749,38 +734,34 @@ impl ViaProblem {
         let k = best_k?;
         let mut best_p = cand[k];
         // Golden section on the bracket around the best grid point, keeping the best seen.
-        let (mut a, mut b) = (cand[k.saturating_sub(1)], cand[(k + 1).min(m - 1)]);
-        const G: Real = 0.618_033_988_749_894_8;
-        let (mut x1, mut x2) = (b - G * (b - a), a + G * (b - a));
-        let (mut f1, mut f2) = (cost(x1), cost(x2));
-        for _ in 0..REFINE {
-            for (x, f) in [(x1, f1), (x2, f2)] {
-                if f < best_cost {
-                    best_cost = f;
-                    best_p = x;
-                }
-            }
-            if f1 <= f2 {
-                b = x2;
-                x2 = x1;
-                f2 = f1;
-                x1 = b - G * (b - a);
-                f1 = cost(x1);
-            } else {
-                a = x1;
-                x1 = x2;
-                f1 = f2;
-                x2 = a + G * (b - a);
-                f2 = cost(x2);
-            }
-        }
-        for (x, f) in [(x1, f1), (x2, f2)] {
+        golden_section(cand[k.saturating_sub(1)], cand[(k + 1).min(m - 1)], |x| {
+            let f = cost(x);
             if f < best_cost {
                 best_cost = f;
                 best_p = x;
             }
-        }
+            f
+        });
         self.through(best_p)
+    }
+}
+
+/// [`REFINE`] steps of golden-section search for a minimum of `f` on `[a, b]`; `f` records
+/// what it needs of the points it is given (the best one seen).
+fn golden_section(mut a: Real, mut b: Real, mut f: impl FnMut(Real) -> Real) {
+    const G: Real = 0.618_033_988_749_894_8;
+    let (mut x1, mut x2) = (b - G * (b - a), a + G * (b - a));
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    for _ in 0..REFINE {
+        if f1 <= f2 {
+            (b, x2, f2) = (x2, x1, f1);
+            x1 = b - G * (b - a);
+            f1 = f(x1);
+        } else {
+            (a, x1, f1) = (x1, x2, f2);
+            x2 = a + G * (b - a);
+            f2 = f(x2);
+        }
     }
 }
 
