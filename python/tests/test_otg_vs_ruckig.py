@@ -338,3 +338,31 @@ def test_braked_starts_are_never_longer_than_ruckig(k: int) -> None:
         trajectory.duration_s,
         theirs.duration,
     )
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="one DoF's feasible durations are [7.089, 7.48] and from 10.145 s on; the scan's samples at "
+    "6.73 and 8.19 s both have the goal outside the reach and no extremum between them shows, so it "
+    "finds 10.145 s (1 of the 1e7 run's problems, sync_time family)",
+)
+def test_a_window_between_two_scan_samples_is_found() -> None:
+    kw = {
+        "current_position": [-2.3105314513974937],
+        "current_velocity": [1.0368154591258965],
+        "current_acceleration": [1.8612351427081941],
+        "target_position": [3.3389909966822966],
+        "target_velocity": [-4.41107107187272],
+        "target_acceleration": [-2.8215591615443905],
+        "max_velocity": [8.057009517855095],
+        "max_acceleration": [5.3522694030443025],
+        "max_jerk": [0.8868149855020592],
+    }
+    inp = ruckig.InputParameter(1)
+    for name, value in kw.items():
+        setattr(inp, name, value)
+    theirs = ruckig.Trajectory(1)
+    assert ruckig.Ruckig(1).calculate(inp, theirs) == ruckig.Result.Working
+    ours = otg.plan(otg.Problem(**kw))
+    assert check_trajectory(kw, ours, SAMPLES).ok()
+    assert ours.duration_s <= theirs.duration * (1 + DURATION_REL_TOL), (ours.duration_s, theirs.duration)
