@@ -340,11 +340,36 @@ def test_braked_starts_are_never_longer_than_ruckig(k: int) -> None:
     )
 
 
+WINDOW_REGRESSIONS = json.loads((Path(__file__).parent / "data" / "otg_window_regressions.json").read_text())
+"""Problems of the 1e7 run (sync "none") where a DoF's shortest duration is a window between its
+earliest duration and the end of the durations with any profile, both ends missing the goal: the
+scan found only the durations after the gap, 1.5 to 9 times Ruckig's."""
+
+
+@pytest.mark.parametrize("k", range(len(WINDOW_REGRESSIONS)))
+def test_a_window_right_after_the_earliest_duration_is_found(k: int) -> None:
+    kw = WINDOW_REGRESSIONS[k]
+    trajectory = otg.plan(otg.Problem(**kw))
+    assert check_trajectory(kw, trajectory, SAMPLES).ok()
+    dofs = len(kw["current_position"])
+    inp = ruckig.InputParameter(dofs)
+    for name in ("current_position", "current_velocity", "current_acceleration", "target_position"):
+        setattr(inp, name, kw[name])
+    for name in ("target_velocity", "target_acceleration", "max_velocity", "max_acceleration", "max_jerk"):
+        setattr(inp, name, kw[name])
+    inp.synchronization = _SYNC[kw["synchronization"]]
+    theirs = ruckig.Trajectory(dofs)
+    assert ruckig.Ruckig(dofs).calculate(inp, theirs) == ruckig.Result.Working
+    mine = trajectory.independent_min_durations_s
+    assert np.all(mine <= np.asarray(theirs.independent_min_durations) * (1 + DURATION_REL_TOL)), mine
+    assert trajectory.duration_s <= theirs.duration * (1 + DURATION_REL_TOL)
+
+
 @pytest.mark.xfail(
     strict=True,
     reason="one DoF's feasible durations are [7.089, 7.48] and from 10.145 s on; the scan's samples at "
     "6.73 and 8.19 s both have the goal outside the reach and no extremum between them shows, so it "
-    "finds 10.145 s (1 of the 1e7 run's problems, sync_time family)",
+    "finds 10.145 s (1 of 3 such problems of the 1e7 run, with one in sync_none and one in discrete)",
 )
 def test_a_window_between_two_scan_samples_is_found() -> None:
     kw = {

@@ -424,12 +424,34 @@ impl<'a> Scan<'a> {
                     }
                     continue;
                 }
-                let extreme = if f0 < 0.0 { fq > f0 && fq > f1 } else { fq < f0 && fq < f1 };
-                if !extreme {
-                    continue;
+                let extreme = |fq: Real| if f0 < 0.0 { fq > f0 && fq > f1 } else { fq < f0 && fq < f1 };
+                // `b` is where the durations with any profile end (the sample after it has none).
+                let b_is_edge = self.n_base > k + 2 && self.base[k + 2].gap[0] == Real::NEG_INFINITY;
+                if !extreme(fq) {
+                    if !b_is_edge {
+                        continue;
+                    }
+                    // A bump in the middle of the interval (a window of durations between t0
+                    // and the end of the durations with any profile, where both ends miss the
+                    // goal: 7 of the 1e7 run's problems): one more probe, halfway.
+                    let half = Sample::at(problem, 0.5 * (a.t + b.t));
+                    let fh = half.gap[which];
+                    if fh.is_finite() && (fh >= 0.0) != (f0 >= 0.0) {
+                        // Already across, as above.
+                        if half.gap[1 - which] >= -tol {
+                            self.push(crossing(problem, which, a, half, tol));
+                            self.push(crossing(problem, which, half, b, tol));
+                        }
+                        continue;
+                    }
+                    if !extreme(fh) {
+                        continue;
+                    }
+                    (a, half)
+                } else {
+                    probe = probe.completed(problem);
+                    (a, probe)
                 }
-                probe = probe.completed(problem);
-                (a, probe)
             } else {
                 (self.base[k - 1], a)
             };
