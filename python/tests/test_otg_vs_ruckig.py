@@ -341,8 +341,8 @@ def test_braked_starts_are_never_longer_than_ruckig(k: int) -> None:
 
 
 WINDOW_REGRESSIONS = json.loads((Path(__file__).parent / "data" / "otg_window_regressions.json").read_text())
-"""Problems of the 1e7 run (sync "none") where a DoF's shortest duration is a window between its
-earliest duration and the end of the durations with any profile, both ends missing the goal: the
+"""Problems of the 1e7 run (sync "none") where a DoF's shortest duration is a window in a scan
+interval that ends where the durations with any profile end, both ends missing the goal: the
 scan found only the durations after the gap, 1.5 to 9 times Ruckig's."""
 
 
@@ -369,7 +369,8 @@ def test_a_window_right_after_the_earliest_duration_is_found(k: int) -> None:
     strict=True,
     reason="one DoF's feasible durations are [7.089, 7.48] and from 10.145 s on; the scan's samples at "
     "6.73 and 8.19 s both have the goal outside the reach and no extremum between them shows, so it "
-    "finds 10.145 s (1 of 3 such problems of the 1e7 run, with one in sync_none and one in discrete)",
+    "finds 10.145 s (1 of the 7 problems of the 1e7 run longer than Ruckig that it printed; 5 are "
+    "fixed, one more is in the discrete family)",
 )
 def test_a_window_between_two_scan_samples_is_found() -> None:
     kw = {

@@ -397,9 +397,40 @@ impl<'a> Scan<'a> {
         let edge_between = a.feasible(tol) != b.feasible(tol) || (changed[0] && changed[1]);
         // The first interval's probe, shared by both gaps (each computed when first needed).
         let mut probe = Sample { t: a.t + 1e-3 * (b.t - a.t), gap: [Real::NAN; 2], edge: false };
+        // The halfway probe of an interval ending where the durations with profiles end.
+        let mut half: Option<Sample> = None;
         for which in 0..2 {
             if changed[which] && edge_between {
                 self.push(crossing(problem, which, a, b, tol));
+            }
+            // An interval that ends where the durations with any profile end (the sample after
+            // `b` has none), with both ends missing the goal on this side, can still hold a
+            // window of feasible durations (7 of the 1e7 run's problems: the scan found only
+            // the durations after the gap, 1.5 to 9 times Ruckig's): one more probe, halfway,
+            // and the crossings on both sides of it when it is across, or of the extremum
+            // when it is the most extreme of the three.
+            let (fa0, fb0) = (a.gap[which], b.gap[which]);
+            let b_is_edge = self.n_base > k + 2 && self.base[k + 2].gap[0] == Real::NEG_INFINITY;
+            if b_is_edge && fa0.is_finite() && fb0.is_finite() && (fa0 >= 0.0) == (fb0 >= 0.0) {
+                let half = *half.get_or_insert_with(|| Sample::at(problem, 0.5 * (a.t + b.t)));
+                let fh = half.gap[which];
+                let below = fa0 < 0.0;
+                let across = fh.is_finite() && (fh >= 0.0) == below;
+                let extreme = if below { fh > fa0 && fh > fb0 } else { fh < fa0 && fh < fb0 };
+                // Only where the other gap leaves room for a window (as for the extremum test).
+                if half.gap[1 - which] >= -tol && (across || extreme) {
+                    let mid = if across {
+                        Some(half)
+                    } else {
+                        let ext = extremum(problem, which, [a, half, b], if below { 1.0 } else { -1.0 });
+                        ((ext.gap[which] >= 0.0) == below).then_some(ext)
+                    };
+                    if let Some(mid) = mid {
+                        self.push(crossing(problem, which, a, mid, tol));
+                        self.push(crossing(problem, which, mid, b, tol));
+                        continue;
+                    }
+                }
             }
             // The extremum test looks at three points (prev, mid, b) with the middle one most
             // extreme. In the first interval there is no point before `a`, so a probe just
@@ -424,34 +455,12 @@ impl<'a> Scan<'a> {
                     }
                     continue;
                 }
-                let extreme = |fq: Real| if f0 < 0.0 { fq > f0 && fq > f1 } else { fq < f0 && fq < f1 };
-                // `b` is where the durations with any profile end (the sample after it has none).
-                let b_is_edge = self.n_base > k + 2 && self.base[k + 2].gap[0] == Real::NEG_INFINITY;
-                if !extreme(fq) {
-                    if !b_is_edge {
-                        continue;
-                    }
-                    // A bump in the middle of the interval (a window of durations between t0
-                    // and the end of the durations with any profile, where both ends miss the
-                    // goal: 7 of the 1e7 run's problems): one more probe, halfway.
-                    let half = Sample::at(problem, 0.5 * (a.t + b.t));
-                    let fh = half.gap[which];
-                    if fh.is_finite() && (fh >= 0.0) != (f0 >= 0.0) {
-                        // Already across, as above.
-                        if half.gap[1 - which] >= -tol {
-                            self.push(crossing(problem, which, a, half, tol));
-                            self.push(crossing(problem, which, half, b, tol));
-                        }
-                        continue;
-                    }
-                    if !extreme(fh) {
-                        continue;
-                    }
-                    (a, half)
-                } else {
-                    probe = probe.completed(problem);
-                    (a, probe)
+                let extreme = if f0 < 0.0 { fq > f0 && fq > f1 } else { fq < f0 && fq < f1 };
+                if !extreme {
+                    continue;
                 }
+                probe = probe.completed(problem);
+                (a, probe)
             } else {
                 (self.base[k - 1], a)
             };
