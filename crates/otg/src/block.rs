@@ -405,10 +405,10 @@ impl<'a> Scan<'a> {
             }
             // An interval that ends where the durations with any profile end (the sample after
             // `b` has none), with both ends missing the goal on this side, can still hold a
-            // window of feasible durations (7 of the 1e7 run's problems: the scan found only
-            // the durations after the gap, 1.5 to 9 times Ruckig's): one more probe, halfway,
-            // and the crossings on both sides of it when it is across, or of the extremum
-            // when it is the most extreme of the three.
+            // window of feasible durations (5 of the 7 problems of a 1e7 run that were longer
+            // than Ruckig's and printed: the scan found only the durations after the gap, 1.5
+            // to 9 times Ruckig's): one more probe, halfway, and the crossings on both sides of
+            // it when it is across, or of the extremum when it is the most extreme of the three.
             let (fa0, fb0) = (a.gap[which], b.gap[which]);
             let b_is_edge = self.n_base > k + 2 && self.base[k + 2].gap[0] == Real::NEG_INFINITY;
             if b_is_edge && fa0.is_finite() && fb0.is_finite() && (fa0 >= 0.0) == (fb0 >= 0.0) {
