@@ -315,12 +315,9 @@ least own minimum kept although another brake synchronized sooner), and one wher
 with -111 (the common duration minus the brake missed the DoF's feasible edge by one ulp)."""
 
 
-@pytest.mark.parametrize("k", range(len(REGRESSIONS)))
-def test_braked_starts_are_never_longer_than_ruckig(k: int) -> None:
-    kw = REGRESSIONS[k]
-    trajectory = otg.plan(otg.Problem(**kw))
-    assert check_trajectory(kw, trajectory, SAMPLES).ok()
-    assert starts_outside(kw)
+def ruckig_of(kw: dict) -> ruckig.Trajectory:
+    """Ruckig's trajectory for one problem given as ``otg.Problem`` keyword arguments (continuous
+    durations, no minimum duration); it must succeed."""
     dofs = len(kw["current_position"])
     inp = ruckig.InputParameter(dofs)
     for name in ("current_position", "current_velocity", "current_acceleration", "target_position"):
@@ -330,10 +327,23 @@ def test_braked_starts_are_never_longer_than_ruckig(k: int) -> None:
     for name in ("min_velocity", "min_acceleration"):
         if kw.get(name) is not None:
             setattr(inp, name, kw[name])
-    inp.synchronization = _SYNC[kw["synchronization"]]
-    assert kw["duration_discretization"] == "continuous" and kw.get("minimum_duration_s") is None
+    inp.synchronization = _SYNC[kw.get("synchronization", "time")]
+    assert (
+        kw.get("duration_discretization", "continuous") == "continuous"
+        and kw.get("minimum_duration_s") is None
+    )
     theirs = ruckig.Trajectory(dofs)
     assert ruckig.Ruckig(dofs).calculate(inp, theirs) == ruckig.Result.Working
+    return theirs
+
+
+@pytest.mark.parametrize("k", range(len(REGRESSIONS)))
+def test_braked_starts_are_never_longer_than_ruckig(k: int) -> None:
+    kw = REGRESSIONS[k]
+    trajectory = otg.plan(otg.Problem(**kw))
+    assert check_trajectory(kw, trajectory, SAMPLES).ok()
+    assert starts_outside(kw)
+    theirs = ruckig_of(kw)
     assert trajectory.duration_s <= theirs.duration * (1 + DURATION_REL_TOL), (
         trajectory.duration_s,
         theirs.duration,
@@ -351,15 +361,7 @@ def test_a_window_right_after_the_earliest_duration_is_found(k: int) -> None:
     kw = WINDOW_REGRESSIONS[k]
     trajectory = otg.plan(otg.Problem(**kw))
     assert check_trajectory(kw, trajectory, SAMPLES).ok()
-    dofs = len(kw["current_position"])
-    inp = ruckig.InputParameter(dofs)
-    for name in ("current_position", "current_velocity", "current_acceleration", "target_position"):
-        setattr(inp, name, kw[name])
-    for name in ("target_velocity", "target_acceleration", "max_velocity", "max_acceleration", "max_jerk"):
-        setattr(inp, name, kw[name])
-    inp.synchronization = _SYNC[kw["synchronization"]]
-    theirs = ruckig.Trajectory(dofs)
-    assert ruckig.Ruckig(dofs).calculate(inp, theirs) == ruckig.Result.Working
+    theirs = ruckig_of(kw)
     mine = trajectory.independent_min_durations_s
     assert np.all(mine <= np.asarray(theirs.independent_min_durations) * (1 + DURATION_REL_TOL)), mine
     assert trajectory.duration_s <= theirs.duration * (1 + DURATION_REL_TOL)
@@ -384,11 +386,7 @@ def test_a_window_between_two_scan_samples_is_found() -> None:
         "max_acceleration": [5.3522694030443025],
         "max_jerk": [0.8868149855020592],
     }
-    inp = ruckig.InputParameter(1)
-    for name, value in kw.items():
-        setattr(inp, name, value)
-    theirs = ruckig.Trajectory(1)
-    assert ruckig.Ruckig(1).calculate(inp, theirs) == ruckig.Result.Working
+    theirs = ruckig_of(kw)
     ours = otg.plan(otg.Problem(**kw))
     assert check_trajectory(kw, ours, SAMPLES).ok()
     assert ours.duration_s <= theirs.duration * (1 + DURATION_REL_TOL), (ours.duration_s, theirs.duration)
