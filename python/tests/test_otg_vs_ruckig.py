@@ -367,26 +367,28 @@ def test_a_window_right_after_the_earliest_duration_is_found(k: int) -> None:
     assert trajectory.duration_s <= theirs.duration * (1 + DURATION_REL_TOL)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="one DoF's feasible durations are [7.089, 7.48] and from 10.145 s on; the scan's samples at "
-    "6.73 and 8.19 s both have the goal outside the reach and no extremum between them shows, so it "
-    "finds 10.145 s (1 of the 7 problems of the 1e7 run longer than Ruckig that it printed; 5 are "
-    "fixed, one more is in the discrete family)",
+HIDDEN_WINDOW_REGRESSIONS = json.loads(
+    (Path(__file__).parent / "data" / "otg_hidden_window_regressions.json").read_text()
 )
-def test_a_window_between_two_scan_samples_is_found() -> None:
-    kw = {
-        "current_position": [-2.3105314513974937],
-        "current_velocity": [1.0368154591258965],
-        "current_acceleration": [1.8612351427081941],
-        "target_position": [3.3389909966822966],
-        "target_velocity": [-4.41107107187272],
-        "target_acceleration": [-2.8215591615443905],
-        "max_velocity": [8.057009517855095],
-        "max_acceleration": [5.3522694030443025],
-        "max_jerk": [0.8868149855020592],
-    }
-    theirs = ruckig_of(kw)
+"""The three problems of the 1e7 run on db29fce that were longer than Ruckig's (sync "time",
+"none", and "time" with discrete durations). In each, one DoF's feasible durations begin with a
+window strictly between two scan samples (the first: [7.089, 7.48] s, then from 10.145 s on,
+samples at 6.73 and 8.19 s): the lower end of the reach comes closer to the goal, passes it,
+recedes and comes back, and neither sample nor any three of them show the maximum."""
+
+
+@pytest.mark.parametrize("k", range(len(HIDDEN_WINDOW_REGRESSIONS)))
+def test_a_window_between_two_scan_samples_is_found(k: int) -> None:
+    kw = HIDDEN_WINDOW_REGRESSIONS[k]
     ours = otg.plan(otg.Problem(**kw))
     assert check_trajectory(kw, ours, SAMPLES).ok()
-    assert ours.duration_s <= theirs.duration * (1 + DURATION_REL_TOL), (ours.duration_s, theirs.duration)
+    # Ruckig has no discrete durations in its open version: compare each DoF's own minimum
+    # with its continuous plan, and the duration with that plan rounded up to whole cycles.
+    continuous = dict(kw, duration_discretization="continuous", cycle_s=None)
+    theirs = ruckig_of(continuous)
+    mine = ours.independent_min_durations_s
+    assert np.all(mine <= np.asarray(theirs.independent_min_durations) * (1 + DURATION_REL_TOL)), mine
+    expected = theirs.duration
+    if kw["duration_discretization"] == "discrete":
+        expected = np.ceil(theirs.duration / kw["cycle_s"] - 1e-9) * kw["cycle_s"]
+    assert ours.duration_s <= expected * (1 + DURATION_REL_TOL), (ours.duration_s, expected)

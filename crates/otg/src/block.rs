@@ -15,6 +15,10 @@ pub const MAX_BLOCKS: usize = 4;
 
 /// Grid points in the scan below the linear regime.
 const SCAN_POINTS: usize = 5;
+/// Step of the one-sided difference that gives a gap's slope at a scan sample, as a fraction
+/// of the scanned span: far above the round-off of the gap (1e-14 of the displacement), far
+/// below the spacing of the samples.
+const SLOPE_STEP: Real = 1e-7;
 /// How far (in goal tolerances) the goal may lie outside the reach at the earliest duration
 /// for the fastest velocity change to be tried there (`Scan::earliest_with_profile`).
 const NEAR_MISS: Real = 1e6;
@@ -291,13 +295,19 @@ struct Scan<'a> {
     /// Crossings of either gap through zero found between base samples.
     extra: [Sample; 6 * SCAN_POINTS + 8],
     n_extra: usize,
+    /// Slope of each gap just after each base sample (NaN until needed).
+    slope: [[Real; SCAN_POINTS + 6]; 2],
+    /// Step of the one-sided differences that give those slopes.
+    slope_step: Real,
 }
 
 impl<'a> Scan<'a> {
     fn new(problem: &'a DofProblem, tol: Real, t0: Real, t_lin: Real) -> Self {
         let base = [Sample::default(); SCAN_POINTS + 6];
         let extra = [Sample::default(); 6 * SCAN_POINTS + 8];
-        Self { problem, tol, t0, t_lin, base, n_base: 0, next_grid: 0, extra, n_extra: 0 }
+        let slope = [[Real::NAN; SCAN_POINTS + 6]; 2];
+        let slope_step = SLOPE_STEP * (t_lin - t0);
+        Self { problem, tol, t0, t_lin, base, n_base: 0, next_grid: 0, extra, n_extra: 0, slope, slope_step }
     }
 
     fn grid_points(&self) -> usize {
@@ -399,6 +409,7 @@ impl<'a> Scan<'a> {
         let mut probe = Sample { t: a.t + 1e-3 * (b.t - a.t), gap: [Real::NAN; 2], edge: false };
         // The halfway probe of an interval ending where the durations with profiles end.
         let mut half: Option<Sample> = None;
+        let pushed_before = self.n_extra;
         for which in 0..2 {
             if changed[which] && edge_between {
                 self.push(crossing(problem, which, a, b, tol));
@@ -484,6 +495,101 @@ impl<'a> Scan<'a> {
             if (ext.gap[which] >= 0.0) != (fa >= 0.0) {
                 self.push(crossing(problem, which, prev, ext, tol));
                 self.push(crossing(problem, which, ext, b, tol));
+            }
+        }
+        if self.n_extra == pushed_before {
+            for which in 0..2 {
+                self.hidden_window(k, which);
+            }
+        }
+    }
+
+    /// Slope of gap `which` just after base sample `i` (cached; NaN where there is no
+    /// profile just after it).
+    fn slope_after(&mut self, i: usize, which: usize) -> Real {
+        if self.slope[which][i].is_nan() {
+            let s = self.base[i];
+            let t = s.t + self.slope_step;
+            self.slope[which][i] = (self.problem.gap(which, t) - s.gap[which]) / (t - s.t);
+        }
+        self.slope[which][i]
+    }
+
+    /// A window of feasible durations strictly inside (base[k], base[k+1]) where gap `which`
+    /// misses the goal at both ends and no three samples show its maximum: it rises out of
+    /// the first and falls into the second (the goal beyond the lower end of the reach, which
+    /// first comes closer, then recedes, then comes closer for good; 3 problems of a 1e7 run
+    /// found only the durations after the recession, 1.4 times Ruckig's). The slopes of the
+    /// gap at both ends bracket its maximum; a cubic through both ends and their slopes
+    /// guesses it, the slope at the guess narrows the bracket, and the first feasible sample
+    /// (or the maximum, by parabolic steps) gives the window's edges.
+    fn hidden_window(&mut self, k: usize, which: usize) {
+        let (problem, tol) = (self.problem, self.tol);
+        let (mut a, mut b) = (self.base[k], self.base[k + 1]);
+        let (fa, fb) = (a.gap[which], b.gap[which]);
+        let other = 1 - which;
+        // The other gap must leave room for a window at one end at least (it is monotone
+        // enough between two samples that it cannot open and close unseen as well).
+        if !(fa.is_finite() && fb.is_finite() && fa < -tol && fb < -tol)
+            || a.gap[other].max(b.gap[other]) < -tol
+            || !(self.slope_step > 0.0 && self.slope_step < 0.25 * (b.t - a.t))
+        {
+            return;
+        }
+        // Falling into b first: the cheaper test rejects the usual gap that rises to its
+        // crossing.
+        let mut sb = self.slope_after(k + 1, which);
+        if !(sb < 0.0) {
+            return;
+        }
+        let mut sa = self.slope_after(k, which);
+        if !(sa > 0.0) {
+            return;
+        }
+        for _ in 0..8 {
+            let w = b.t - a.t;
+            let u = hermite_peak(a.gap[which], b.gap[which], sa * w, sb * w).clamp(0.05, 0.95);
+            let m = Sample::at(problem, a.t + u * w);
+            let fm = m.gap[which];
+            if !fm.is_finite() {
+                return;
+            }
+            if m.feasible(tol) {
+                self.push_around(a, m, b);
+                return;
+            }
+            if fm >= 0.0 {
+                return;
+            }
+            if fm > a.gap[which] && fm > b.gap[which] {
+                let ext = extremum(problem, which, [a, m, b], 1.0);
+                if ext.feasible(tol) {
+                    self.push_around(a, ext, b);
+                }
+                return;
+            }
+            let t = m.t + self.slope_step.min(0.25 * w);
+            let sm = (problem.gap(which, t) - fm) / (t - m.t);
+            if !sm.is_finite() {
+                return;
+            }
+            if sm > 0.0 {
+                (a, sa) = (m, sm);
+            } else {
+                (b, sb) = (m, sm);
+            }
+        }
+    }
+
+    /// The edges on both sides of a feasible sample `m` between the infeasible samples `a` and
+    /// `b`: the crossings of each gap that changes sign on that side.
+    fn push_around(&mut self, a: Sample, m: Sample, b: Sample) {
+        for which in 0..2 {
+            for (l, r) in [(a, m), (m, b)] {
+                let (fl, fr) = (l.gap[which], r.gap[which]);
+                if !fl.is_nan() && !fr.is_nan() && (fl >= 0.0) != (fr >= 0.0) {
+                    self.push(crossing(self.problem, which, l, r, self.tol));
+                }
             }
         }
     }
@@ -635,6 +741,33 @@ pub fn end_of_gap(problem: &DofProblem, t: Real) -> Option<Real> {
         step *= 1.5;
     }
     None
+}
+
+/// Where in (0, 1) the cubic with values `f0`, `f1` and slopes `d0` > 0, `d1` < 0 (per unit
+/// of the interval) at its ends has its maximum: the root of its derivative, a quadratic
+/// positive at 0 and negative at 1.
+fn hermite_peak(f0: Real, f1: Real, d0: Real, d1: Real) -> Real {
+    let qa = 6.0 * (f0 - f1) + 3.0 * (d0 + d1);
+    let qb = 6.0 * (f1 - f0) - 4.0 * d0 - 2.0 * d1;
+    let qc = d0;
+    let root = if qa.abs() <= 1e-12 * (qb.abs() + qc.abs()) {
+        -qc / qb
+    } else {
+        let disc = (qb * qb - 4.0 * qa * qc).max(0.0).sqrt();
+        // The root where the derivative falls through zero; written without cancellation.
+        let q = -0.5 * (qb + qb.signum() * disc);
+        let (r1, r2) = (q / qa, qc / q);
+        if r1 > 0.0 && r1 < 1.0 {
+            r1
+        } else {
+            r2
+        }
+    };
+    if root > 0.0 && root < 1.0 {
+        root
+    } else {
+        0.5
+    }
 }
 
 /// Insertion sort by time: the lists are short and nearly sorted.

@@ -279,3 +279,204 @@ fn most_gain_durations_hit_the_velocity_change() {
     }
     assert!(two_roots > 0, "no case with a falling and a rising root");
 }
+
+/// Problems whose shortest duration is a window strictly between two samples of the scan
+/// in `block.rs`, where the reach first comes toward the goal, passes it, recedes and comes back
+/// (found by the dense check below before the scan looked at the slopes):
+/// `[v0, a0, vf, af, pd, vmax, vmin, amax, amin, jerk]`.
+const HIDDEN_WINDOWS: [[Real; 10]; 12] = [
+    [
+        0.33855702922361974,
+        -0.7545024195711543,
+        -0.2772180697442663,
+        0.6189903938275279,
+        -0.6761651066731336,
+        9.53659393539993,
+        -3.018916280146489,
+        7.9589203829628605,
+        -1.277412614991242,
+        0.7716953403375479,
+    ],
+    [
+        0.16193106947370595,
+        4.135066316687171,
+        -4.437388528025785,
+        -4.679069340985284,
+        5.608455688811828,
+        4.476610079822999,
+        -9.659710991881179,
+        6.028761274401925,
+        -8.305990750417694,
+        2.4668591099329875,
+    ],
+    [
+        -3.286012265772035,
+        -0.3755666918915628,
+        3.5088877890037287,
+        7.362419974640695,
+        -1.1097723373299342,
+        8.415417241005239,
+        -5.327009542302368,
+        9.791000894507798,
+        -5.6259223061867445,
+        7.85466427049566,
+    ],
+    [
+        2.762498317275486,
+        0.6102111897932962,
+        -4.691657167616656,
+        -3.499101797429314,
+        1.2859694081191382,
+        5.91782779792212,
+        -5.643413354930771,
+        5.013365096136436,
+        -6.7660819045727365,
+        1.3152764307703748,
+    ],
+    [
+        -6.385071107994703,
+        3.146423680509792,
+        2.4685353687852203,
+        2.8534045699537973,
+        -6.669378531076086,
+        5.136187396578822,
+        -8.01755801976576,
+        6.877097295987597,
+        -8.254132194630486,
+        0.6406821641601559,
+    ],
+    [
+        1.9809088093476932,
+        -1.2164485498048063,
+        -1.255658696198573,
+        -1.2446196071731774,
+        1.0733954942170278,
+        9.597267492523871,
+        -6.34710113402847,
+        5.924372538413882,
+        -3.8726569418222523,
+        0.1343500240864127,
+    ],
+    [
+        5.506856581217138,
+        -2.283509368034487,
+        -3.154483167396731,
+        -7.75839184566654,
+        2.3124895183077,
+        7.76833251095475,
+        -4.677380838101355,
+        0.36415714208153693,
+        -9.68003948051705,
+        8.85781130912721,
+    ],
+    [
+        1.645716846522729,
+        1.079939656785787,
+        -1.4375362992550995,
+        -1.60698013068507,
+        4.870331278985104,
+        5.195911665030364,
+        -4.253791587737664,
+        7.046347883599975,
+        -8.224739850386849,
+        0.9446300777499289,
+    ],
+    [
+        -3.1305206253253117,
+        8.007877963491277,
+        4.61403980827059,
+        4.044402505872413,
+        1.0163475246852354,
+        5.779930125479482,
+        -7.7483900827218655,
+        9.55918188185682,
+        -0.5517629189296531,
+        9.96278333189854,
+    ],
+    [
+        0.16193106947370595,
+        4.135066316687171,
+        -4.437388528025785,
+        -4.679069340985284,
+        5.608455688811828,
+        4.476610079822999,
+        -9.659710991881179,
+        6.028761274401925,
+        -8.305990750417694,
+        2.4668591099329875,
+    ],
+    [
+        -2.0802333307376806,
+        1.489988728315073,
+        4.6297502411294,
+        1.7444133312048844,
+        3.5350860545075307,
+        4.656681399063334,
+        -7.867477787327824,
+        7.615154083202431,
+        -0.24431769267716624,
+        0.605943143404898,
+    ],
+    [
+        -3.286012265772035,
+        -0.3755666918915628,
+        3.5088877890037287,
+        7.362419974640695,
+        -1.1097723373299342,
+        8.415417241005239,
+        -5.327009542302368,
+        9.791000894507798,
+        -5.6259223061867445,
+        7.85466427049566,
+    ],
+];
+
+/// The first duration on a dense grid from the earliest one at which the goal lies well inside
+/// the reach (by 1e-9), if it is below `t_min` (by more than 1e-9 relative).
+fn feasible_below(p: &DofProblem, t_min: Real, points: usize) -> Option<Real> {
+    let t0 = p.earliest();
+    let (t_lin, _, _) = p.linear_from();
+    let end = t_min.min(t_lin);
+    (0..=points)
+        .map(|k| t0 + (end - t0) * k as Real / points as Real)
+        .find(|&t| t < t_min * (1.0 - 1e-9) && p.margin(t) > 1e-9)
+}
+
+#[test]
+fn shortest_duration_is_the_first_feasible_one_on_a_dense_grid() {
+    // The oracle is exhaustion: 2000 durations between the earliest one and the minimum the
+    // analysis found. Random problems from two distributions: the usual one, and targets that
+    // move against the start velocity and accelerate away (where such windows are 3 times as
+    // common; both together had 12 in 1.2e6 before the fix).
+    for (i, c) in HIDDEN_WINDOWS.iter().enumerate() {
+        let lim = Limits { vmax: c[5], vmin: c[6], amax: c[7], amin: c[8], jerk: c[9] };
+        let p = DofProblem::new(c[0], c[1], c[2], c[3], c[4], lim, false);
+        let f = analyze(&p).unwrap();
+        assert_eq!(feasible_below(&p, f.t_min, 2000), None, "case {i}: t_min {}", f.t_min);
+    }
+    let mut rng = Rng(7);
+    for n in 0..trials() * 10 {
+        let lim = rng.limits();
+        let (v0, a0) = rng.safe_state(&lim);
+        let (mut vf, mut af) = rng.target_state(&lim);
+        if n % 2 == 1 {
+            vf = (-vf.abs() * v0.signum()).clamp(0.9 * lim.vmin, 0.9 * lim.vmax);
+            af = af.abs() * vf.signum();
+            // Keep the target one that can be arrived in (see `Rng::target_state`).
+            let room = if af > 0.0 {
+                (2.0 * lim.jerk * (vf - lim.vmin)).sqrt().min(lim.amax)
+            } else {
+                (2.0 * lim.jerk * (lim.vmax - vf)).sqrt().min(-lim.amin)
+            };
+            af = af.clamp(-0.9 * room, 0.9 * room);
+        }
+        let p = DofProblem::new(v0, a0, vf, af, rng.uniform(-8.0, 8.0), lim, false);
+        let Some(f) = analyze(&p) else { panic!("no trajectory: v0 {v0} a0 {a0} vf {vf} af {af} {lim:?}") };
+        let below = feasible_below(&p, f.t_min, 200);
+        assert_eq!(
+            below, None,
+            "t_min {} v0 {v0:e} a0 {a0:e} vf {vf:e} af {af:e} pd {:e} {lim:?}",
+            f.t_min, p.pd
+        );
+    }
+}
