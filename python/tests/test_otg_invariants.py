@@ -219,13 +219,7 @@ def test_generator_fed_back_samples_its_plan_without_replanning() -> None:
         assert generator.trajectory.duration_s == traj.duration_s
 
 
-REPLAN_EVERY_CYCLE_GAPS = {
-    "time": "problem 6 of this seed leaves its plan 0.15 s before the end: after 1270 replans the "
-    "DoFs' remaining windows of durations, each hit only within its goal tolerance, lie 1e-11 s "
-    "apart, more than the 1e-12 (relative) by which synchronized DoFs may end apart; Ruckig drifts "
-    "on the same loop too (problem 0: first plan 13.7 s, Ruckig still moving at 41 s; problem 2: "
-    "Ruckig raises)",
-}
+REPLAN_EVERY_CYCLE_GAPS: dict[str, str] = {}
 
 
 @pytest.mark.parametrize(
@@ -276,11 +270,10 @@ def test_generator_replanning_every_cycle_still_arrives_on_time(synchronization:
         np.testing.assert_allclose(v_end, problem.target_velocity, atol=FINAL_TOL)
 
 
-@pytest.mark.parametrize("index", [0, 1, 2, 3, 4, 5, 7, 8, 9])
+@pytest.mark.parametrize("index", range(10))
 def test_replanning_every_cycle_keeps_the_duration_where_edges_meet_by_round_off(index: int) -> None:
     """Problems of the loop above: each replan from the commanded state has exactly the
-    remaining duration of the first plan (within 1e-9 s), to the end and finishing on time
-    (problem 6 is the known gap).
+    remaining duration of the first plan (within 1e-9 s), to the end and finishing on time.
 
     Near the end several DoFs sit on edges of their feasible durations at once (their
     remaining profiles are extremal), and each edge is found only to round-off:
@@ -299,7 +292,13 @@ def test_replanning_every_cycle_keeps_the_duration_where_edges_meet_by_round_off
     * problem 0 at 13.69 s: a state on the last ramp missed the direct ramp by 4e-13 in
       velocity and took 0.73 s instead of 0.003 s (`tol::RAMP_EDGE`);
     * problem 6 at 12.55 s: the closed-form edge of profile existence a round-off early hid
-      the window before the true edge (`reach_edge`)."""
+      the window before the true edge (`reach_edge`);
+    * problem 6 at 12.71 s: a DoF's window 5e-11 s wide ends where its profiles end, inside
+      one scan interval, and the crossing at its end was taken for its start (`Sample::opens`
+      in block.rs);
+    * problem 6 at 12.81 s: five DoFs' windows, each narrower than 1e-12 s, scatter by 1e-12
+      s after 1280 replans, so no duration is in all of them; each DoF ends at its own edge
+      when all lie within 1e-11 s (`ends_near`, `tol::SYNC_NEAR`)."""
     rng = np.random.default_rng(SEED + 3)
     problem = Batch("generator", full_states(rng, 10, 7), synchronization="time").problem(index)
     first = otg.plan(problem).duration_s

@@ -49,6 +49,18 @@ pub const SYNC_WINDOW: Real = 1e-7;
 /// feasible set ends or starts that close by: round-off of the set's edge.
 pub const SYNC_END: Real = 5e-13;
 
+/// How far (relative to the duration, at least 1 s) a synchronized DoF may end from the
+/// common duration when that lies outside its feasible set but within this of its edge, and
+/// every other DoF is feasible there or as close (`lissom-otg`'s `calculator.rs`,
+/// `ends_near`): near the end of a trajectory replanned every cycle, several DoFs' remaining
+/// profiles are extremal, each one's window of durations is narrower than 1e-12 s, and
+/// their edges, each found to round-off, scatter by that much.
+pub const SYNC_NEAR: Real = 1e-11;
+
+/// The most a DoF's end state may move by ending [`SYNC_NEAR`] early or late (its target
+/// velocity and acceleration times the difference), a hundredth of [`FINAL_STATE`].
+pub const SYNC_NEAR_STATE: Real = 1e-11;
+
 /// Relative distance (to `1 + |v0| + |v1| + |direct gain|`) within which a velocity change is
 /// taken to be exactly the direct acceleration ramp (`lissom-otg`'s `velocity.rs`): round-off
 /// of a state sampled on a trajectory, including that trajectory's own end-state error (its

@@ -76,12 +76,15 @@ struct Sample {
     gap: [Real; 2],
     /// An exact crossing of one gap through zero (an edge of the feasible set).
     edge: bool,
+    /// For an edge: the gap is non-negative after it (durations just above may be feasible),
+    /// rather than before it.
+    opens: bool,
 }
 
 impl Sample {
     fn at(problem: &DofProblem, t: Real) -> Self {
         let (h, l) = problem.gaps(t);
-        Self { t, gap: [h, l], edge: false }
+        Self { t, gap: [h, l], edge: false, opens: false }
     }
 
     /// A sample with only gap `which` (0, 1, or 2 for both) computed; the other is NaN.
@@ -91,7 +94,7 @@ impl Sample {
         }
         let mut gap = [Real::NAN; 2];
         gap[which] = problem.gap(which, t);
-        Self { t, gap, edge: false }
+        Self { t, gap, edge: false, opens: false }
     }
 
     /// Fill in the gap a [`Sample::partial`] left out.
@@ -124,6 +127,7 @@ impl Sample {
 /// gap is >= 0 (or within `tol` of it).
 fn crossing(problem: &DofProblem, which: usize, mut a: Sample, mut b: Sample, tol: Real) -> Sample {
     let (mut fa, mut fb) = (a.value(which), b.value(which));
+    let opens = if a.t < b.t { fa < 0.0 } else { fb < 0.0 };
     let mut side = 0i8;
     let mut last = Real::NAN;
     for _ in 0..64 {
@@ -154,7 +158,7 @@ fn crossing(problem: &DofProblem, which: usize, mut a: Sample, mut b: Sample, to
             && fm.abs() <= slope * tol::EDGE_TIME * t.abs();
         let converged = by_value || (t - last).abs() <= 4.0 * Real::EPSILON * t.abs();
         if converged && fm >= -tol {
-            return Sample { edge: true, ..m.completed(problem) };
+            return Sample { edge: true, opens, ..m.completed(problem) };
         }
         last = t;
         if (fm >= 0.0) == (fb >= 0.0) {
@@ -174,7 +178,7 @@ fn crossing(problem: &DofProblem, which: usize, mut a: Sample, mut b: Sample, to
         }
     }
     let best = if a.value(which) >= 0.0 { a } else { b };
-    Sample { edge: true, ..best.completed(problem) }
+    Sample { edge: true, opens, ..best.completed(problem) }
 }
 
 /// Successive parabolic interpolation from three samples bracketing an extremum of gap
@@ -373,7 +377,7 @@ impl<'a> Scan<'a> {
         // for seconds), the fastest velocity change, hitting the goal, settles it. (For a
         // near miss only: the check costs a velocity change, and a goal far outside the reach
         // at `t0` cannot be hit.)
-        let at_edge = Sample { t: self.t0, gap: [0.0, 0.0], edge: true };
+        let at_edge = Sample { t: self.t0, gap: [0.0, 0.0], edge: true, opens: true };
         match first {
             Some(s) if s.feasible(self.tol) => s,
             Some(s) if s.value(2) >= -NEAR_MISS * self.tol && self.problem.earliest_profile().is_some() => {
@@ -406,7 +410,8 @@ impl<'a> Scan<'a> {
         // at the two ends, or when both gaps cross (an island or a short gap in between).
         let edge_between = a.feasible(tol) != b.feasible(tol) || (changed[0] && changed[1]);
         // The first interval's probe, shared by both gaps (each computed when first needed).
-        let mut probe = Sample { t: a.t + 1e-3 * (b.t - a.t), gap: [Real::NAN; 2], edge: false };
+        let mut probe =
+            Sample { t: a.t + 1e-3 * (b.t - a.t), gap: [Real::NAN; 2], edge: false, opens: false };
         // The halfway probe of an interval ending where the durations with profiles end.
         let mut half: Option<Sample> = None;
         let pushed_before = self.n_extra;
@@ -616,7 +621,7 @@ impl<'a> Scan<'a> {
             if p.feasible(self.tol) {
                 return Some(match prev {
                     None => p.t,
-                    Some(_) if p.edge => p.t,
+                    Some(_) if p.edge && p.opens => p.t,
                     Some(q) => refine(self.problem, q.t, p.t, false),
                 });
             }
@@ -649,10 +654,10 @@ impl<'a> Scan<'a> {
         for &p in &pts[1..n] {
             let ok = p.feasible(tol);
             if ok && !prev_ok {
-                let edge = if p.edge { p.t } else { refine(problem, prev.t, p.t, false) };
+                let edge = if p.edge && p.opens { p.t } else { refine(problem, prev.t, p.t, false) };
                 enter(edge, &mut out, &mut open_block);
             } else if !ok && prev_ok {
-                let edge = if prev.edge { prev.t } else { refine(problem, prev.t, p.t, true) };
+                let edge = if prev.edge && !prev.opens { prev.t } else { refine(problem, prev.t, p.t, true) };
                 if !out.t_min.is_nan() && out.n_blocks < MAX_BLOCKS {
                     out.blocks[out.n_blocks].0 = edge;
                 }

@@ -261,6 +261,22 @@ pub(crate) fn plan_unconstrained(input: &Input, trajectory: &mut Trajectory) -> 
                         break 'passes;
                     }
                 }
+                // Every synchronized DoF ends within round-off of `t` (each edge found only to
+                // round-off, and the DoFs on the last ramps of a trajectory replanned every
+                // cycle each carry their own): `t`, with each DoF not feasible there ending at
+                // its nearest feasible duration.
+                if r > t && input.duration_discretization == DurationDiscretization::Continuous {
+                    if let Some(ends) = ends_near(&dofs, &order[..m], i, t, minimum) {
+                        for (e, end) in dofs.iter_mut().zip(ends) {
+                            if let Some(e) = e {
+                                e.own_end = end;
+                            }
+                        }
+                        found = true;
+                        checked_at_t = true;
+                        break 'passes;
+                    }
+                }
                 let Some(d) = dofs[i].as_mut() else { continue };
                 if r > t && d.may_brake {
                     // The direct window is past: braking first may end sooner.
@@ -494,6 +510,55 @@ fn common_window_end(
         ends[j] = Some(beside - e.brake_s);
     }
     None
+}
+
+/// `t` as the common duration where DoF `i` and maybe other synchronized DoFs (`order`) are
+/// not feasible there but each has a feasible duration within [`tol::SYNC_NEAR`] of it (less
+/// where its target moves fast: ending that much early or late moves its end state by
+/// [`tol::SYNC_NEAR_STATE`] at most): the main-profile durations of those DoFs, `None` for
+/// the others.
+fn ends_near(
+    dofs: &[Option<Dof>],
+    order: &[usize],
+    i: usize,
+    t: Real,
+    minimum: Real,
+) -> Option<[Option<Real>; MAX_DOFS]> {
+    let mut ends = [None; MAX_DOFS];
+    if t < minimum {
+        return None;
+    }
+    // DoF `i` (blocked at `t`, analyzed) first: it rules out the usual move of `t` cheaply.
+    for j in core::iter::once(i).chain(order.iter().copied().filter(|&j| j != i)) {
+        let Some(d) = dofs[j].as_ref() else { continue };
+        let t_main = t - d.brake_s;
+        if j != i && t_main >= 0.0 && d.problem.feasible(t_main) {
+            continue;
+        }
+        let speed = 1.0 + d.problem.vf.abs() + d.problem.af.abs();
+        let slack = (tol::SYNC_NEAR * t.max(1.0)).min(tol::SYNC_NEAR_STATE / speed);
+        // The edges of its feasible set are its feasible durations nearest to any other.
+        let f = match d.feasible {
+            Some(f) if j == i || f.known_to >= t_main + slack => f,
+            _ => analyze(&d.problem)?,
+        };
+        let edges = core::iter::once(f.t_min).chain(f.blocks[..f.n_blocks].iter().flat_map(|&(l, r)| [l, r]));
+        // An edge is feasible by construction up to round-off, and where it is an isolated
+        // earliest point its reach may be lost to it (the fastest velocity change is the
+        // profile then; see `within_round_off`).
+        let end_slack = tol::SYNC_END * t_main.max(1.0);
+        let holds = |e: Real| {
+            d.problem.feasible(e)
+                || d.problem
+                    .earliest_profile_within(tol::EARLIEST_GOAL)
+                    .is_some_and(|s| (s.duration() - e).abs() <= end_slack)
+        };
+        let nearest = edges
+            .filter(|&e| (e - t_main).abs() <= slack && holds(e))
+            .min_by(|a, b| (a - t_main).abs().total_cmp(&(b - t_main).abs()))?;
+        ends[j] = Some(nearest);
+    }
+    Some(ends)
 }
 
 /// Where DoF `d`'s window of feasible durations ends, when `t_main` is just past it: feasible

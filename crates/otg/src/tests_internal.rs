@@ -480,3 +480,35 @@ fn shortest_duration_is_the_first_feasible_one_on_a_dense_grid() {
         );
     }
 }
+
+#[test]
+fn a_window_that_ends_where_profiles_end_starts_at_its_entry_edge() {
+    // DoF 6 of a 7-DoF trajectory replanned every cycle, 0.15 s before its end: its reach is
+    // an interval 1e-10 wide that crosses the goal just before the durations with any profile
+    // end, so its feasible durations start with a window 5e-11 s wide, then nothing for 9 s.
+    // The crossing of the upper end (the window's exit, right at the end of the profiles) was
+    // taken as its entry, and the minimum came out 5e-11 s too high, past the other DoFs.
+    let lim = Limits {
+        vmax: 2.0986975251790585,
+        vmin: -2.0986975251790585,
+        amax: 0.7914680926458337,
+        amin: -0.7914680926458337,
+        jerk: 3.428531021765067,
+    };
+    let (p0, pf) = (-3.2966069983966366, -3.5731744037147237);
+    let p = DofProblem::new(
+        -1.82849350856611,
+        0.49411216865166596,
+        -1.7820833730115906,
+        0.35568604139362947,
+        pf - p0,
+        lim,
+        false,
+    )
+    .with_goal_scale(p0.abs() + pf.abs());
+    let f = analyze(&p).unwrap();
+    assert!(p.feasible(f.t_min));
+    assert!(!p.feasible(f.t_min - 1e-12), "feasible below t_min {}", f.t_min);
+    assert!(p.feasible(f.t_min + 2e-11), "t_min {} is not the start of its window", f.t_min);
+    assert!(f.n_blocks >= 1 && f.blocks[0].1 > 9.0, "{f:?}");
+}
