@@ -12,12 +12,9 @@ use lissom_controller::*;
 
 const QB: [Real; 7] = [0.6, 0.3, 0.2, -0.9, 0.1, 0.7, 0.3];
 
-/// A plan at the full joint limits. The guard keeps its commands a hair inside the limits
-/// (velocity and acceleration at 1 - 1e-6 of them, and the acceleration toward the velocity
-/// limit trimmed), so it falls behind a reference that cruises at the velocity limit and
-/// cannot catch up before the reference stops: at the end of the plan's time the arm is far
-/// from the goal (0.45 rad here). With `person_near`, someone standing by the end slows the
-/// time law down as well (its change adds `q' dk/dt` to the acceleration).
+/// A plan at the full joint limits, which the guard follows a hair inside them (velocity and
+/// acceleration at 1 - 1e-6 of them). With `person_near`, someone standing by the end slows
+/// the time law down (its change adds `q' dk/dt` to the acceleration).
 fn full_speed_run(config: ControllerConfig, person_near: bool, cycles: usize) -> Run {
     let mut run = Run::new(controller_with(config));
     let main =
@@ -59,28 +56,30 @@ fn check_done_on_arrival(person_near: bool) {
     let row = &run.trace[done];
     assert!(distance_to_goal(&row.q) <= tol, "done {} rad from the goal", distance_to_goal(&row.q));
     assert!(row.qd.iter().all(|v| v.abs() <= 10.0 * tol), "done while moving: {:?}", row.qd);
-    // Without the slow-down the plan's time runs out at its duration, with the arm lagging
-    // behind: the controller kept following (settling) until it arrived.
-    let time_up = run.trace.iter().position(|r| r.t_s >= run.plan_duration_s - 1e-9).expect("time up");
-    if !person_near {
-        assert!(done > time_up, "done at cycle {done}, the plan's time ran out at {time_up}");
-        assert!(distance_to_goal(&run.trace[time_up].q) > 10.0 * tol, "the arm lagged behind the plan");
+    let plan_end = (run.plan_duration_s / CYCLE_S).ceil() as usize;
+    if person_near {
+        // Slowed down, the arm is far from the goal when the plan's own duration has passed,
+        // and Done waits for it.
+        let time_up = run.trace.iter().position(|r| r.t_s >= run.plan_duration_s - 1e-9).expect("time up");
+        assert!(done > time_up, "done at cycle {done}, the plan's duration passed at {time_up}");
+        assert!(distance_to_goal(&run.trace[time_up].q) > 10.0 * tol, "the slowed arm was at the goal");
+    } else {
+        // At full speed the guard keeps up with the plan to its end: it arrives within a cycle
+        // of it. (Its tracking replans every cycle from its own commanded state; before the
+        // OTG handled the windows of durations that replanning meets near the end of a
+        // trajectory, it lost the common duration and arrived 0.45 s late.)
+        assert!(done <= plan_end + 1, "done at cycle {done}, the plan ends at cycle {plan_end}");
     }
     for _ in 0..100 {
         run.step();
     }
     assert!(distance_to_goal(&run.q) <= tol, "ended {} rad from the goal", distance_to_goal(&run.q));
     assert_limits(&run.trace, &config.joint_limits);
-    println!(
-        "at the plan's duration {:.2} s: {:.3} rad from the goal; done at {:.2} s",
-        run.trace[time_up].t_s,
-        distance_to_goal(&run.trace[time_up].q),
-        run.trace[done].t_s
-    );
+    println!("plan of {:.3} s: done at {:.2} s", run.plan_duration_s, run.trace[done].t_s);
 }
 
 #[test]
-fn done_comes_when_the_arm_has_arrived_not_when_the_time_is_up() {
+fn done_comes_when_the_arm_has_arrived_at_the_end_of_a_full_speed_plan() {
     check_done_on_arrival(false);
 }
 
@@ -92,7 +91,9 @@ fn done_comes_on_arrival_also_when_the_plan_was_slowed_down() {
 #[test]
 fn settling_longer_than_the_timeout_is_a_fault() {
     let mut cfg = config();
-    // A timeout shorter than the settling this scenario needs (see the test above).
+    // An arrival tolerance no commanded state meets (the goal itself is reached only to
+    // round-off), so the arm settles on the end until the timeout.
+    cfg.thresholds.arrival_tolerance_rad = 1e-300;
     cfg.timeouts.settle_timeout_s = 0.01;
     let mut run = full_speed_run(cfg, false, 1000);
     let last = run.trace.last().expect("row");
@@ -102,9 +103,16 @@ fn settling_longer_than_the_timeout_is_a_fault() {
     }
     let last = run.trace.last().expect("row");
     assert_eq!((last.state, last.status), (SupervisorState::Stopped, Status::FaultNotArrived));
-    assert!(run
+    let fault = run
         .controller
         .events()
         .iter()
-        .any(|e| e.kind == EventKind::Fault && e.detail == Status::FaultNotArrived as i32));
+        .find(|e| e.kind == EventKind::Fault && e.detail == Status::FaultNotArrived as i32)
+        .expect("fault event");
+    // Raised once the plan's time is used up and the settling has lasted the timeout, not
+    // before (each cycle commands the state a cycle ahead, so the time is used up in the cycle
+    // before the plan's end).
+    let earliest = run.plan_duration_s + cfg.timeouts.settle_timeout_s;
+    assert!(fault.t_s >= earliest - CYCLE_S - 1e-9, "fault at {} s, before {earliest} s", fault.t_s);
+    assert!(fault.t_s <= earliest + 2.0 * CYCLE_S, "fault at {} s, long after {earliest} s", fault.t_s);
 }

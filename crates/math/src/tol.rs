@@ -52,14 +52,15 @@ pub const SYNC_END: Real = 5e-13;
 /// How far (relative to the duration, at least 1 s) a synchronized DoF may end from the
 /// common duration when that lies outside its feasible set but within this of its edge, and
 /// every other DoF is feasible there or as close (`lissom-otg`'s `calculator.rs`,
-/// `ends_near`): near the end of a trajectory replanned every cycle, several DoFs' remaining
-/// profiles are extremal, each one's window of durations is narrower than 1e-12 s, and
-/// their edges, each found to round-off, scatter by that much.
-pub const SYNC_NEAR: Real = 1e-11;
+/// `ends_near`): near the end of a trajectory replanned every cycle several DoFs' remaining
+/// profiles are extremal, each one's window of durations is narrower than 1e-12 s, and their
+/// edges, each found to round-off, scatter by up to 1e-11 s (measured).
+pub const SYNC_NEAR: Real = 1e-10;
 
-/// The most a DoF's end state may move by ending [`SYNC_NEAR`] early or late (its target
-/// velocity and acceleration times the difference), a hundredth of [`FINAL_STATE`].
-pub const SYNC_NEAR_STATE: Real = 1e-11;
+/// The most a DoF's end state may move by ending up to [`SYNC_NEAR`] early (its target
+/// velocity and acceleration times the difference, before the polish takes it out): a tenth
+/// of [`FINAL_STATE`].
+pub const SYNC_NEAR_STATE: Real = 2.5e-10;
 
 /// Relative distance (to `1 + |v0| + |v1| + |direct gain|`) within which a velocity change is
 /// taken to be exactly the direct acceleration ramp (`lissom-otg`'s `velocity.rs`): round-off
@@ -69,9 +70,11 @@ pub const RAMP_EDGE: Real = 1e-11;
 
 /// Goal tolerances within which the fastest velocity change counts as reaching the goal at a
 /// DoF's earliest duration where that is an isolated point of profile existence (`lissom-otg`'s
-/// `DofProblem::earliest_profile_within`): the drift of a state replanned every cycle
-/// (measured 1.6 tolerances; at most a quarter of [`FINAL_STATE`]).
-pub const EARLIEST_GOAL: Real = 16.0;
+/// `DofProblem::earliest_profile_within`): the drift of a state replanned every cycle, whose
+/// profile on its limits keeps the end error the polish cannot take out (of 400 problems
+/// replanned every cycle, `bench/otg_replan_every_cycle.py`, 59 left their plan with 16, 53
+/// with 64); at most a quarter of [`FINAL_STATE`] either way.
+pub const EARLIEST_GOAL: Real = 64.0;
 
 /// Relative precision in time to which an edge of a DoF's feasible durations is located
 /// (`lissom-otg`'s `block.rs`, `crossing`): a gap within the goal tolerance is not enough

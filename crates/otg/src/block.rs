@@ -13,6 +13,9 @@ use lissom_math::{tol, Real};
 /// Most blocked gaps recorded per DoF (the theory allows two; extra room for round-off).
 pub const MAX_BLOCKS: usize = 4;
 
+/// `Sample::value` selector for the difference of the two gaps.
+const BALANCE: usize = 3;
+
 /// Grid points in the scan below the linear regime.
 const SCAN_POINTS: usize = 5;
 /// Step of the one-sided difference that gives a gap's slope at a scan sample, as a fraction
@@ -87,9 +90,10 @@ impl Sample {
         Self { t, gap: [h, l], edge: false, opens: false }
     }
 
-    /// A sample with only gap `which` (0, 1, or 2 for both) computed; the other is NaN.
+    /// A sample with only gap `which` (0, 1, or 2 or [`BALANCE`] for both) computed; the
+    /// other is NaN.
     fn partial(problem: &DofProblem, which: usize, t: Real) -> Self {
-        if which == 2 {
+        if which >= 2 {
             return Self::at(problem, t);
         }
         let mut gap = [Real::NAN; 2];
@@ -111,13 +115,14 @@ impl Sample {
         self.gap[0] >= -tol && self.gap[1] >= -tol
     }
 
-    /// Gap 0 or 1, or (`which` = 2) the smaller of the two: the feasibility margin.
+    /// Gap 0 or 1, or (`which` = 2) the smaller of the two: the feasibility margin, or
+    /// ([`BALANCE`]) their difference: zero where the goal is in the middle of the reach.
     #[inline]
     fn value(&self, which: usize) -> Real {
-        if which == 2 {
-            self.gap[0].min(self.gap[1])
-        } else {
-            self.gap[which]
+        match which {
+            2 => self.gap[0].min(self.gap[1]),
+            BALANCE => self.gap[0] - self.gap[1],
+            _ => self.gap[which],
         }
     }
 }
@@ -380,7 +385,10 @@ impl<'a> Scan<'a> {
         let at_edge = Sample { t: self.t0, gap: [0.0, 0.0], edge: true, opens: true };
         match first {
             Some(s) if s.feasible(self.tol) => s,
-            Some(s) if s.value(2) >= -NEAR_MISS * self.tol && self.problem.earliest_profile().is_some() => {
+            Some(s)
+                if s.value(2) >= -NEAR_MISS * self.tol
+                    && self.problem.earliest_profile_within(tol::EARLIEST_GOAL).is_some() =>
+            {
                 at_edge
             }
             Some(s) => s,
@@ -418,6 +426,9 @@ impl<'a> Scan<'a> {
         for which in 0..2 {
             if changed[which] && edge_between {
                 self.push(crossing(problem, which, a, b, tol));
+            }
+            if which == 1 && changed[0] && changed[1] && self.n_extra >= 2 {
+                self.narrow_window(a, b);
             }
             // An interval that ends where the durations with any profile end (the sample after
             // `b` has none), with both ends missing the goal on this side, can still hold a
@@ -506,6 +517,26 @@ impl<'a> Scan<'a> {
             for which in 0..2 {
                 self.hidden_window(k, which);
             }
+        }
+    }
+
+    /// Both gaps cross zero between `a` and `b`, the two crossings just pushed: where neither
+    /// is feasible, the window between them can still be narrower than the precision of each
+    /// (a reach interval 4e-13 wide moving past the goal at 5 m/s holds it for 1e-13 s).
+    /// Its best point is where the goal is in the middle of the reach (the two gaps are
+    /// equal): that crossing, when feasible, joins the samples.
+    fn narrow_window(&mut self, a: Sample, b: Sample) {
+        let (c0, c1) = (self.extra[self.n_extra - 2], self.extra[self.n_extra - 1]);
+        if c0.feasible(self.tol) || c1.feasible(self.tol) || c0.opens == c1.opens {
+            return;
+        }
+        let (da, db) = (a.value(BALANCE), b.value(BALANCE));
+        if !(da.is_finite() && db.is_finite()) || (da >= 0.0) == (db >= 0.0) {
+            return;
+        }
+        let mid = crossing(self.problem, BALANCE, a, b, 0.0);
+        if mid.feasible(self.tol) {
+            self.push(Sample { edge: false, ..mid });
         }
     }
 

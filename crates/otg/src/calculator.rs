@@ -15,7 +15,7 @@ use crate::block::{analyze, analyze_until, Feasible};
 use crate::brake::{position_brake, position_brake_with, velocity_brake, Strategy};
 use crate::dof::DofProblem;
 use crate::input::{ControlInterface, DurationDiscretization, Input, Synchronization, MAX_DOFS};
-use crate::polish::{polish, EndTarget};
+use crate::polish::{end_error, polish, EndTarget};
 use crate::profile::Profile;
 use crate::shape::{Shape, BLEND_CAP};
 use crate::step2::shape_at;
@@ -266,12 +266,13 @@ pub(crate) fn plan_unconstrained(input: &Input, trajectory: &mut Trajectory) -> 
                 // cycle each carry their own): `t`, with each DoF not feasible there ending at
                 // its nearest feasible duration.
                 if r > t && input.duration_discretization == DurationDiscretization::Continuous {
-                    if let Some(ends) = ends_near(&dofs, &order[..m], i, t, minimum) {
+                    if let Some((t_end, ends)) = ends_near(&dofs, &order[..m], i, t, minimum) {
                         for (e, end) in dofs.iter_mut().zip(ends) {
                             if let Some(e) = e {
                                 e.own_end = end;
                             }
                         }
+                        t = t_end;
                         found = true;
                         checked_at_t = true;
                         break 'passes;
@@ -358,6 +359,8 @@ pub(crate) fn plan_unconstrained(input: &Input, trajectory: &mut Trajectory) -> 
     let phase = input.synchronization == Synchronization::Phase && try_phase(&dofs[..n], t_sync, trajectory);
     // Where each DoF's main profile starts (after its brake); phase profiles have no brake.
     let mut main_from = [0; MAX_DOFS];
+    // DoFs whose profile ends in a padding piece (see below).
+    let mut padded = [false; MAX_DOFS];
     if !phase {
         for i in 0..n {
             let Some(d) = &mut dofs[i] else { continue };
@@ -391,6 +394,15 @@ pub(crate) fn plan_unconstrained(input: &Input, trajectory: &mut Trajectory) -> 
             if !main.pieces().all(|(t, j)| prof.push(t, j)) {
                 return Err(PlanError::Synchronization { dof: i, duration_s: t_sync });
             }
+            // A synchronized DoF that ends a round-off before the others (`own_end`) holds its
+            // end acceleration until the common end; the polish below takes the end state's
+            // change out again. Its profile then ends exactly with the others, and a state
+            // sampled from it next cycle lies on a trajectory that ends there too: without it
+            // the DoFs' ends drift apart, replan by replan.
+            let pad = t_sync - d.brake_s - main.duration();
+            if d.synchronized && pad > 0.0 && pad <= tol::SYNC_NEAR * t_sync.max(1.0) {
+                padded[i] = prof.push(pad, 0.0);
+            }
         }
     }
     for i in 0..n {
@@ -400,7 +412,20 @@ pub(crate) fn plan_unconstrained(input: &Input, trajectory: &mut Trajectory) -> 
             v: input.target_velocity[i],
             a: input.target_acceleration[i],
         };
-        polish(&mut trajectory.profiles[i], main_from[i], target, &d.problem.lim);
+        let prof = &mut trajectory.profiles[i];
+        if padded[i] {
+            let mut unpadded = *prof;
+            unpadded.truncate(prof.len() - 1);
+            polish(prof, main_from[i], target, &d.problem.lim);
+            // The padding's change of the end state could not be polished out (a profile on
+            // its limits): it ends that round-off early instead, exactly in its target.
+            if end_error(prof, target) > d.problem.goal_tolerance() {
+                *prof = unpadded;
+                polish(prof, main_from[i], target, &d.problem.lim);
+            }
+        } else {
+            polish(prof, main_from[i], target, &d.problem.lim);
+        }
     }
     trajectory.duration_s = trajectory.profiles[..n].iter().map(Profile::duration).fold(t_sync, Real::max);
     if trajectory.duration_s > tol::MAX_DURATION_S {
@@ -512,53 +537,71 @@ fn common_window_end(
     None
 }
 
-/// `t` as the common duration where DoF `i` and maybe other synchronized DoFs (`order`) are
-/// not feasible there but each has a feasible duration within [`tol::SYNC_NEAR`] of it (less
-/// where its target moves fast: ending that much early or late moves its end state by
-/// [`tol::SYNC_NEAR_STATE`] at most): the main-profile durations of those DoFs, `None` for
-/// the others.
+/// The common duration at or just above `t` where DoF `i` and maybe other synchronized DoFs
+/// (`order`) are not feasible at `t` but each has a feasible duration within
+/// [`tol::SYNC_NEAR`] of it (less where its target moves fast: see [`near_edge`]): the latest
+/// of those durations, with the main-profile durations of the DoFs that end before it (`None`
+/// for the others). Those DoFs' profiles are padded to the common end.
 fn ends_near(
     dofs: &[Option<Dof>],
     order: &[usize],
     i: usize,
     t: Real,
     minimum: Real,
-) -> Option<[Option<Real>; MAX_DOFS]> {
-    let mut ends = [None; MAX_DOFS];
+) -> Option<(Real, [Option<Real>; MAX_DOFS])> {
     if t < minimum {
         return None;
     }
     // DoF `i` (blocked at `t`, analyzed) first: it rules out the usual move of `t` cheaply.
+    let mut t_end = t;
     for j in core::iter::once(i).chain(order.iter().copied().filter(|&j| j != i)) {
         let Some(d) = dofs[j].as_ref() else { continue };
         let t_main = t - d.brake_s;
         if j != i && t_main >= 0.0 && d.problem.feasible(t_main) {
             continue;
         }
-        let speed = 1.0 + d.problem.vf.abs() + d.problem.af.abs();
-        let slack = (tol::SYNC_NEAR * t.max(1.0)).min(tol::SYNC_NEAR_STATE / speed);
-        // The edges of its feasible set are its feasible durations nearest to any other.
-        let f = match d.feasible {
-            Some(f) if j == i || f.known_to >= t_main + slack => f,
-            _ => analyze(&d.problem)?,
-        };
-        let edges = core::iter::once(f.t_min).chain(f.blocks[..f.n_blocks].iter().flat_map(|&(l, r)| [l, r]));
-        // An edge is feasible by construction up to round-off, and where it is an isolated
-        // earliest point its reach may be lost to it (the fastest velocity change is the
-        // profile then; see `within_round_off`).
-        let end_slack = tol::SYNC_END * t_main.max(1.0);
-        let holds = |e: Real| {
-            d.problem.feasible(e)
-                || d.problem
-                    .earliest_profile_within(tol::EARLIEST_GOAL)
-                    .is_some_and(|s| (s.duration() - e).abs() <= end_slack)
-        };
-        let nearest = edges
-            .filter(|&e| (e - t_main).abs() <= slack && holds(e))
-            .min_by(|a, b| (a - t_main).abs().total_cmp(&(b - t_main).abs()))?;
-        ends[j] = Some(nearest);
+        t_end = t_end.max(d.brake_s + near_edge(d, t_main, false)?);
     }
-    Some(ends)
+    // At the latest of them every DoF ends there or a little before.
+    let mut ends = [None; MAX_DOFS];
+    for &j in order {
+        let Some(d) = dofs[j].as_ref() else { continue };
+        let t_main = t_end - d.brake_s;
+        if t_main >= 0.0 && d.problem.feasible(t_main) {
+            continue;
+        }
+        ends[j] = Some(near_edge(d, t_main, true)?);
+    }
+    Some((t_end, ends))
+}
+
+/// DoF `d`'s feasible duration nearest to `t_main` (not above it with `below`), within
+/// [`tol::SYNC_NEAR`] of it and within the time in which its target state moves by
+/// [`tol::SYNC_NEAR_STATE`] (the padding at the end of its profile changes its end state by
+/// that much before the polish).
+fn near_edge(d: &Dof, t_main: Real, below: bool) -> Option<Real> {
+    let speed = 1.0 + d.problem.vf.abs() + d.problem.af.abs();
+    let slack = (tol::SYNC_NEAR * t_main.max(1.0)).min(tol::SYNC_NEAR_STATE / speed);
+    // The edges of its feasible set are its feasible durations nearest to any other.
+    let f = match d.feasible {
+        Some(f) if f.known_to >= t_main + slack => f,
+        Some(f) if f.t_min > t_main + slack => f,
+        _ => analyze(&d.problem)?,
+    };
+    let edges = core::iter::once(f.t_min).chain(f.blocks[..f.n_blocks].iter().flat_map(|&(l, r)| [l, r]));
+    // An edge is feasible by construction up to round-off, and where it is an isolated
+    // earliest point its reach may be lost to it (the fastest velocity change is the profile
+    // then; see `within_round_off`).
+    let end_slack = tol::SYNC_END * t_main.max(1.0);
+    let holds = |e: Real| {
+        d.problem.feasible(e)
+            || d.problem
+                .earliest_profile_within(tol::EARLIEST_GOAL)
+                .is_some_and(|s| (s.duration() - e).abs() <= end_slack)
+    };
+    edges
+        .filter(|&e| (e - t_main).abs() <= slack && !(below && e > t_main) && holds(e))
+        .min_by(|a, b| (a - t_main).abs().total_cmp(&(b - t_main).abs()))
 }
 
 /// Where DoF `d`'s window of feasible durations ends, when `t_main` is just past it: feasible
@@ -683,7 +726,7 @@ fn within_round_off(d: &Dof, t_main: Real) -> Option<Real> {
     // where that duration is an isolated point of profile existence the reach there is lost
     // to round-off altogether: take that profile when it hits the goal.
     stepped.or_else(|| {
-        let shape = d.problem.earliest_profile()?;
+        let shape = d.problem.earliest_profile_within(tol::EARLIEST_GOAL)?;
         let t = shape.duration();
         ((t - t_main).abs() <= end_slack).then_some(t)
     })

@@ -220,18 +220,13 @@ impl DofProblem {
     }
 
     /// The profile of the earliest duration, built directly: the fastest velocity change,
-    /// when its displacement hits the goal within tolerance (position interface). Where that
-    /// duration is an isolated point of profile existence, round-off can lose the reach
-    /// there altogether, and this is the only way to find the profile.
-    pub fn earliest_profile(&self) -> Option<Shape<BLEND_CAP>> {
-        self.earliest_profile_within(1.0)
-    }
-
-    /// [`DofProblem::earliest_profile`], hitting the goal within `goal_tolerances` of the goal
-    /// tolerance (at most a quarter of [`tol::FINAL_STATE`]). At an isolated point of profile
-    /// existence a state replanned every cycle drifts from its trajectory by the end-state
-    /// error of each plan (round-off the polish leaves): there a miss of a few tolerances is
-    /// that drift, and the polish takes it out of the end state.
+    /// when its displacement hits the goal within `goal_tolerances` of the goal tolerance (at
+    /// most a quarter of [`tol::FINAL_STATE`]; position interface). Where that duration is an
+    /// isolated point of profile existence, round-off can lose the reach there altogether,
+    /// and this is the only way to find the profile. There a state replanned every cycle
+    /// drifts from its trajectory by the end-state error of each plan (round-off the polish
+    /// leaves, or cannot take out of a profile on its limits): a miss of a few tolerances is
+    /// that drift.
     pub fn earliest_profile_within(&self, goal_tolerances: Real) -> Option<Shape<BLEND_CAP>> {
         if self.velocity_interface {
             return None;

@@ -80,6 +80,11 @@ pub fn polish(profile: &mut Profile, first: usize, target: EndTarget, lim: &Limi
     }
 }
 
+/// Largest absolute end error of `profile` against `target` (infinite if not finite).
+pub(crate) fn end_error(profile: &Profile, target: EndTarget) -> Real {
+    residual_size(profile, target).unwrap_or(Real::INFINITY)
+}
+
 /// Largest absolute end error, `None` if not finite.
 fn residual_size(profile: &Profile, target: EndTarget) -> Option<Real> {
     let (p, v, a) = profile.end();

@@ -123,6 +123,11 @@ impl Profile {
         self.n += 1;
     }
 
+    /// Drop the segments from index `n` on: the profile then ends in knot `n`.
+    pub(crate) fn truncate(&mut self, n: usize) {
+        self.n = self.n.min(n);
+    }
+
     /// Number of segments.
     pub fn len(&self) -> usize {
         self.n
