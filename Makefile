@@ -68,7 +68,7 @@ bench: $(BUILD_STAMP)
 bench-rust:
 	cargo bench -p lissom-otg
 
-# The long differential run against Ruckig: 1e7 problems (about an hour on 2 cores).
+# The long differential run against Ruckig: 1e7 problems (about 35 min on 2 cores).
 trials: $(BUILD_STAMP)
 	LISSOM_OTG_TRIALS=10000000 $(BIN)/python -m pytest -q -s python/tests/test_otg_vs_ruckig.py
 

@@ -2,7 +2,7 @@
 
 The number of problems comes from ``LISSOM_OTG_TRIALS`` (default 100000, what ``make test``
 runs); ``LISSOM_OTG_SEED`` picks the seed and ``LISSOM_OTG_SAMPLES`` the samples per trajectory
-for the limit check. The long run (1e7 problems, about an hour on 2 cores)::
+for the limit check. The long run (1e7 problems, about 35 min on 2 cores)::
 
     LISSOM_OTG_TRIALS=10000000 .venv/bin/python -m pytest -q -s python/tests/test_otg_vs_ruckig.py
 
