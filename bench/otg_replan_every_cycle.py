@@ -35,19 +35,8 @@ from lissom import otg
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "python" / "tests"))
-from otg_families import full_states  # noqa: E402
+from otg_families import FIELDS, full_states  # noqa: E402
 
-FIELDS = (
-    "current_position",
-    "current_velocity",
-    "current_acceleration",
-    "target_position",
-    "target_velocity",
-    "target_acceleration",
-    "max_velocity",
-    "max_acceleration",
-    "max_jerk",
-)
 CYCLE_S = 0.01
 DURATION_TOL_S = 1e-9
 
@@ -77,8 +66,8 @@ def lissom_loop(kw: dict[str, list[float]]) -> tuple[float, int | None, float]:
 def ruckig_loop(kw: dict[str, list[float]]) -> tuple[float, int | None, float]:
     dofs = len(kw["current_position"])
     inp = ruckig.InputParameter(dofs)
-    for name in FIELDS:
-        setattr(inp, name, kw[name])
+    for name, value in kw.items():
+        setattr(inp, name, value)
     planner = ruckig.Ruckig(dofs)
     trajectory = ruckig.Trajectory(dofs)
     try:
@@ -144,7 +133,7 @@ def main(argv: list[str] | None = None) -> int:
     for seed in args.seeds:
         arrays = full_states(np.random.default_rng(seed), args.n, 7)
         for i in range(args.n):
-            kw = {name: np.asarray(arrays[name][i], dtype=float).tolist() for name in FIELDS}
+            kw = {n: np.asarray(arrays[n][i], dtype=float).tolist() for n in FIELDS if n in arrays}
             mine = lissom_loop(kw)
             other = ruckig_loop(kw)
             ours.append(mine)

@@ -248,31 +248,20 @@ pub(crate) fn plan_unconstrained(input: &Input, trajectory: &mut Trajectory) -> 
                 // much too high, past the end of this DoF's window. The window's end (bisected)
                 // is the common duration when every DoF is feasible there (checked directly,
                 // with the goal tolerance).
+                // Or every synchronized DoF ends within round-off of `t` (each edge found only
+                // to round-off, and the DoFs on the last ramps of a trajectory replanned every
+                // cycle each carry their own): `t`, or the latest of those edges, with each DoF
+                // not feasible there ending at its nearest feasible duration.
                 if r > t && input.duration_discretization == DurationDiscretization::Continuous {
-                    if let Some((t_down, ends)) = common_window_end(&dofs, &order[..m], i, t, minimum) {
+                    let joined = common_window_end(&dofs, &order[..m], i, t, minimum)
+                        .or_else(|| ends_near(&dofs, &order[..m], i, t, minimum));
+                    if let Some((t_joined, ends)) = joined {
                         for (e, end) in dofs.iter_mut().zip(ends) {
                             if let Some(e) = e {
                                 e.own_end = end;
                             }
                         }
-                        t = t_down;
-                        found = true;
-                        checked_at_t = true;
-                        break 'passes;
-                    }
-                }
-                // Every synchronized DoF ends within round-off of `t` (each edge found only to
-                // round-off, and the DoFs on the last ramps of a trajectory replanned every
-                // cycle each carry their own): `t`, with each DoF not feasible there ending at
-                // its nearest feasible duration.
-                if r > t && input.duration_discretization == DurationDiscretization::Continuous {
-                    if let Some((t_end, ends)) = ends_near(&dofs, &order[..m], i, t, minimum) {
-                        for (e, end) in dofs.iter_mut().zip(ends) {
-                            if let Some(e) = e {
-                                e.own_end = end;
-                            }
-                        }
-                        t = t_end;
+                        t = t_joined;
                         found = true;
                         checked_at_t = true;
                         break 'passes;

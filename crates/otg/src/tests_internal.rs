@@ -284,7 +284,7 @@ fn most_gain_durations_hit_the_velocity_change() {
 /// in `block.rs`, where the reach first comes toward the goal, passes it, recedes and comes back
 /// (found by the dense check below before the scan looked at the slopes):
 /// `[v0, a0, vf, af, pd, vmax, vmin, amax, amin, jerk]`.
-const HIDDEN_WINDOWS: [[Real; 10]; 12] = [
+const HIDDEN_WINDOWS: [[Real; 10]; 10] = [
     [
         0.33855702922361974,
         -0.7545024195711543,
@@ -394,18 +394,6 @@ const HIDDEN_WINDOWS: [[Real; 10]; 12] = [
         9.96278333189854,
     ],
     [
-        0.16193106947370595,
-        4.135066316687171,
-        -4.437388528025785,
-        -4.679069340985284,
-        5.608455688811828,
-        4.476610079822999,
-        -9.659710991881179,
-        6.028761274401925,
-        -8.305990750417694,
-        2.4668591099329875,
-    ],
-    [
         -2.0802333307376806,
         1.489988728315073,
         4.6297502411294,
@@ -416,18 +404,6 @@ const HIDDEN_WINDOWS: [[Real; 10]; 12] = [
         7.615154083202431,
         -0.24431769267716624,
         0.605943143404898,
-    ],
-    [
-        -3.286012265772035,
-        -0.3755666918915628,
-        3.5088877890037287,
-        7.362419974640695,
-        -1.1097723373299342,
-        8.415417241005239,
-        -5.327009542302368,
-        9.791000894507798,
-        -5.6259223061867445,
-        7.85466427049566,
     ],
 ];
 
@@ -447,7 +423,7 @@ fn shortest_duration_is_the_first_feasible_one_on_a_dense_grid() {
     // The oracle is exhaustion: 2000 durations between the earliest one and the minimum the
     // analysis found. Random problems from two distributions: the usual one, and targets that
     // move against the start velocity and accelerate away (where such windows are 3 times as
-    // common; both together had 12 in 1.2e6 before the fix).
+    // common; both together had 12 misses in 1.2e6, 10 distinct, before the fix).
     for (i, c) in HIDDEN_WINDOWS.iter().enumerate() {
         let lim = Limits { vmax: c[5], vmin: c[6], amax: c[7], amin: c[8], jerk: c[9] };
         let p = DofProblem::new(c[0], c[1], c[2], c[3], c[4], lim, false);
