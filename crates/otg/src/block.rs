@@ -563,13 +563,11 @@ impl<'a> Scan<'a> {
         let (problem, tol) = (self.problem, self.tol);
         let (mut a, mut b) = (self.base[k], self.base[k + 1]);
         let (fa, fb) = (a.gap[which], b.gap[which]);
-        let other = 1 - which;
-        // The other gap must leave room for a window at one end at least (it is monotone
-        // enough between two samples that it cannot open and close unseen as well).
-        if !(fa.is_finite() && fb.is_finite() && fa < -tol && fb < -tol)
-            || a.gap[other].max(b.gap[other]) < -tol
-            || !(self.slope_step > 0.0 && self.slope_step < 0.25 * (b.t - a.t))
-        {
+        // (The other gap needs no check: the two add up to the width of the reach, so where
+        // this one misses the goal the other is positive.)
+        let both_miss = fa.is_finite() && fb.is_finite() && fa < -tol && fb < -tol;
+        let resolved = self.slope_step > 0.0 && self.slope_step < 0.25 * (b.t - a.t);
+        if !(both_miss && resolved) {
             return;
         }
         // Falling into b first: the cheaper test rejects the usual gap that rises to its
