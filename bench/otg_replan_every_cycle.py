@@ -28,72 +28,12 @@ import sys
 from importlib import metadata
 from pathlib import Path
 
-import lissom
 import numpy as np
-import ruckig
-from lissom import otg
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "python" / "tests"))
 from otg_families import FIELDS, full_states  # noqa: E402
-
-CYCLE_S = 0.01
-DURATION_TOL_S = 1e-9
-
-
-def lissom_loop(kw: dict[str, list[float]]) -> tuple[float, int | None, float]:
-    """(first duration, first cycle whose plan left the first one or None, the largest
-    difference of a replan's duration from the first plan's remaining time up to then)."""
-    problem = otg.Problem(**kw, synchronization="time")
-    first = otg.plan(problem).duration_s
-    generator = otg.Generator(dofs=len(kw["current_position"]), cycle_s=CYCLE_S)
-    last = int(np.ceil(first / CYCLE_S - 1e-9))
-    worst = 0.0
-    for k in range(1, last + 1):
-        generator.reset()
-        try:
-            result = generator.update(problem)
-        except lissom.PlanningError:
-            return first, k, float("inf")
-        miss = abs(generator.trajectory.duration_s - (first - (k - 1) * CYCLE_S))
-        worst = max(worst, miss)
-        if miss > DURATION_TOL_S:
-            return first, k, worst
-        result.pass_to_input(problem)
-    return first, None, worst
-
-
-def ruckig_loop(kw: dict[str, list[float]]) -> tuple[float, int | None, float]:
-    dofs = len(kw["current_position"])
-    inp = ruckig.InputParameter(dofs)
-    for name, value in kw.items():
-        setattr(inp, name, value)
-    planner = ruckig.Ruckig(dofs)
-    trajectory = ruckig.Trajectory(dofs)
-    try:
-        result = planner.calculate(inp, trajectory)
-    except ruckig.RuckigError:
-        return float("nan"), 0, float("inf")
-    if result != ruckig.Result.Working:
-        return float("nan"), 0, float("inf")
-    first = trajectory.duration
-    last = int(np.ceil(first / CYCLE_S - 1e-9))
-    worst = 0.0
-    for k in range(1, last + 1):
-        trajectory = ruckig.Trajectory(dofs)
-        try:
-            result = planner.calculate(inp, trajectory)
-        except ruckig.RuckigError:  # a failed step counts as leaving the plan
-            return first, k, float("inf")
-        if result != ruckig.Result.Working:
-            return first, k, float("inf")
-        miss = abs(trajectory.duration - (first - (k - 1) * CYCLE_S))
-        worst = max(worst, miss)
-        if miss > DURATION_TOL_S:
-            return first, k, worst
-        p, v, a = trajectory.at_time(min(CYCLE_S, trajectory.duration))
-        inp.current_position, inp.current_velocity, inp.current_acceleration = p, v, a
-    return first, None, worst
+from otg_replan import CYCLE_S, DURATION_TOL_S, Loop, lissom_loop, ruckig_loop  # noqa: E402
 
 
 def git(*args: str) -> str:
@@ -104,7 +44,7 @@ def git(*args: str) -> str:
         return "unknown"
 
 
-def describe(name: str, rows: list[tuple[float, int | None, float]]) -> str:
+def describe(name: str, rows: list[Loop]) -> str:
     left = [(first, k, miss) for first, k, miss in rows if k is not None]
     jumped = sum(1 for _, _, miss in left if miss > CYCLE_S)
     before_end = [first - k * CYCLE_S for first, k, _ in left]
@@ -127,8 +67,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
 
     rows: list[dict[str, object]] = []
-    ours: list[tuple[float, int | None, float]] = []
-    theirs: list[tuple[float, int | None, float]] = []
+    ours: list[Loop] = []
+    theirs: list[Loop] = []
     total = args.n * len(args.seeds)
     for seed in args.seeds:
         arrays = full_states(np.random.default_rng(seed), args.n, 7)

@@ -23,6 +23,7 @@ import numpy as np
 import pytest
 from lissom import otg
 from otg_families import FAMILIES, FINAL_TOL, Batch, draw, full_states
+from otg_replan import lissom_loop, ruckig_loop
 
 TRIALS = int(os.environ.get("LISSOM_OTG_INVARIANT_TRIALS", "200"))
 SEED = int(os.environ.get("LISSOM_OTG_SEED", "20261214")) + 1
@@ -317,16 +318,6 @@ def test_replanning_every_cycle_keeps_the_duration_where_edges_meet_by_round_off
 REPLAN_TRIALS = int(os.environ.get("LISSOM_OTG_REPLAN_TRIALS", "40"))
 
 
-def _leaves_its_plan(remaining_after: object, first_s: float, cycles: int) -> bool:
-    """Whether a replan-every-cycle loop (`remaining_after(k)`: the duration planned at cycle
-    k, or None when planning failed) leaves the first plan before its end."""
-    for k in range(1, cycles + 1):
-        remaining = remaining_after(k)  # type: ignore[operator]
-        if remaining is None or abs(remaining - (first_s - (k - 1) * 0.01)) > 1e-9:
-            return True
-    return False
-
-
 def test_replanning_every_cycle_mostly_keeps_the_plan_and_more_often_than_ruckig() -> None:
     """The loop above on random problems of another seed, against Ruckig on the same ones
     (``bench/otg_replan_every_cycle.py`` runs 400: lissom leaves its plan in 46, Ruckig in
@@ -334,50 +325,16 @@ def test_replanning_every_cycle_mostly_keeps_the_plan_and_more_often_than_ruckig
     point, and each replan's round-off moves those points apart; before the padding to a
     common end (`ends_near`), the balance point of narrow windows and the isolated earliest
     points within `tol::EARLIEST_GOAL`, lissom left its plan in 142 of the 400."""
-    ruckig = pytest.importorskip("ruckig")
+    pytest.importorskip("ruckig")
     arrays = full_states(np.random.default_rng(SEED + 7), REPLAN_TRIALS, 7)
     names = [n for n in arrays if n.startswith(("current_", "target_", "max_"))]
     ours = theirs = 0
     for i in range(REPLAN_TRIALS):
         kw = {n: np.asarray(arrays[n][i], dtype=float).tolist() for n in names}
-        problem = otg.Problem(**kw)
-        first = otg.plan(problem).duration_s
-        cycles = int(np.ceil(first / 0.01 - 1e-9))
-        generator = otg.Generator(dofs=7, cycle_s=0.01)
-
-        def ours_after(
-            k: int, problem: otg.Problem = problem, generator: otg.Generator = generator
-        ) -> float | None:
-            generator.reset()
-            result = generator.update(problem)
-            if not result.ok:
-                return None
-            result.pass_to_input(problem)
-            return generator.trajectory.duration_s
-
-        ours += _leaves_its_plan(ours_after, first, cycles)
-
-        inp = ruckig.InputParameter(7)
-        for n in names:
-            setattr(inp, n, kw[n])
-        planner = ruckig.Ruckig(7)
-
-        def theirs_after(k: int, inp: object = inp, planner: object = planner) -> float | None:
-            trajectory = ruckig.Trajectory(7)
-            try:
-                if planner.calculate(inp, trajectory) != ruckig.Result.Working:  # type: ignore[attr-defined]
-                    return None
-            except ruckig.RuckigError:
-                return None
-            p, v, a = trajectory.at_time(min(0.01, trajectory.duration))
-            inp.current_position, inp.current_velocity, inp.current_acceleration = p, v, a  # type: ignore[attr-defined]
-            return float(trajectory.duration)
-
-        initial = ruckig.Trajectory(7)
-        assert planner.calculate(inp, initial) == ruckig.Result.Working
-        theirs += _leaves_its_plan(
-            theirs_after, initial.duration, int(np.ceil(initial.duration / 0.01 - 1e-9))
-        )
+        ours += lissom_loop(kw).left_at is not None
+        other = ruckig_loop(kw)
+        assert np.isfinite(other.first_s), "Ruckig plans every valid full state"
+        theirs += other.left_at is not None
     print(f"replanning every cycle: lissom left its plan in {ours} of {REPLAN_TRIALS}, Ruckig in {theirs}")
     assert ours <= 0.2 * REPLAN_TRIALS
     assert ours < theirs
