@@ -58,8 +58,9 @@ pub const SYNC_END: Real = 5e-13;
 pub const SYNC_NEAR: Real = 1e-10;
 
 /// The most a DoF's end state may move by ending up to [`SYNC_NEAR`] early (its target
-/// velocity and acceleration times the difference, before the polish takes it out): a tenth
-/// of [`FINAL_STATE`].
+/// velocity and acceleration times the difference, before the polish takes it out): a quarter
+/// of [`FINAL_STATE`] (of 400 problems replanned every cycle, `bench/otg_replan_every_cycle.py`,
+/// 54 left their plan with 1e-10, 46 with this).
 pub const SYNC_NEAR_STATE: Real = 2.5e-10;
 
 /// Relative distance (to `1 + |v0| + |v1| + |direct gain|`) within which a velocity change is
