@@ -3,10 +3,18 @@
     lissom handover [--scenario FILE] [--out DIR] [--seed N] [--no-video] [--no-baselines]
                     [--driver {auto,reactive,lissom,controller}] [--duration S] [--quiet]
 
-Runs a simulated human-to-robot hand-over (the built-in default scenario unless ``--scenario``
-names a TOML file or a shipped scenario such as ``nominal``), writes the report into ``DIR``
-and ends with a one-line summary. Exit status: 0 when the run ended as the scenario expects
-to be possible (any outcome), 2 for a bad scenario or arguments.
+    lissom campaign [--distribution FILE] [--n N] [--seed S] [--workers K | --ray ADDRESS]
+                    [--out DIR] [--baselines] [--quiet]
+
+``handover`` runs a simulated human-to-robot hand-over (the built-in default scenario unless
+``--scenario`` names a TOML file or a shipped scenario such as ``nominal``), writes the report
+into ``DIR`` and ends with a one-line summary. Exit status: 0 when the run ended (any
+outcome), 2 for a bad scenario or arguments.
+
+``campaign`` runs ``N`` scenarios drawn from a distribution (``docs/campaign.md``) and writes
+``campaign.json``, ``campaign.html`` and a reproducer per failing run into ``DIR``. Exit
+status: 0, or 1 when a run touched the person while moving, breached a limit or crashed, 2 for
+a bad distribution or arguments.
 """
 
 from __future__ import annotations
@@ -59,6 +67,39 @@ def _handover(args: argparse.Namespace) -> int:
     return 0
 
 
+def _campaign(args: argparse.Namespace) -> int:
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    from lissom.report.progress import ProgressBar
+    from lissom.sim.campaign import run_campaign, summary_line
+    from lissom.sim.distribution import DistributionError, load_distribution, shipped_distribution
+
+    try:
+        if args.distribution is None:
+            distribution = shipped_distribution("default")
+        elif Path(args.distribution).exists() or args.distribution.endswith(".toml"):
+            distribution = load_distribution(args.distribution)
+        else:
+            distribution = shipped_distribution(args.distribution)
+    except DistributionError as e:
+        print(f"lissom campaign: bad distribution: {e}", file=sys.stderr)
+        return 2
+    if args.n < 1 or (args.workers is not None and args.workers < 1):
+        print("lissom campaign: --n and --workers must be at least 1", file=sys.stderr)
+        return 2
+    summary = run_campaign(
+        distribution,
+        n=args.n,
+        seed=args.seed,
+        out_dir=args.out,
+        workers=args.workers,
+        ray_address=args.ray,
+        baselines=args.baselines,
+        progress=ProgressBar("campaign", enabled=not args.quiet and sys.stderr.isatty() or args.progress),
+    )
+    print(summary_line(summary))
+    return 0 if summary.safe else 1
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="lissom", description="lissom: reactive jerk-limited control.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -77,9 +118,24 @@ def main(argv: list[str] | None = None) -> int:
     )
     h.add_argument("--quiet", action="store_true", help="no progress bar")
     h.add_argument("--progress", action="store_true", help="show the progress bar even when not a terminal")
+    c = sub.add_parser("campaign", help="run many scenarios drawn from a distribution and report")
+    c.add_argument(
+        "--distribution", help="distribution TOML file, or a shipped one's name (default: default)"
+    )
+    c.add_argument("--n", type=int, default=100, help="number of scenarios (default: 100)")
+    c.add_argument("--seed", type=int, default=0, help="campaign seed: scenario i depends on (seed, i) alone")
+    where = c.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
+    where.add_argument("--ray", metavar="ADDRESS", help="run on a Ray cluster ('auto': a local one)")
+    c.add_argument("--out", default="out/campaign", help="output directory (default: out/campaign)")
+    c.add_argument("--baselines", action="store_true", help="also run the baselines on every draw")
+    c.add_argument("--quiet", action="store_true", help="no progress bar")
+    c.add_argument("--progress", action="store_true", help="show the progress bar even when not a terminal")
     args = parser.parse_args(argv)
     if args.command == "handover":
         return _handover(args)
+    if args.command == "campaign":
+        return _campaign(args)
     parser.error(f"unknown command {args.command}")
     return 2
 

@@ -14,10 +14,9 @@ import os
 
 import lissom
 import numpy as np
+import pinocchio as pin  # noqa: E402
 import pytest
 from lissom import robot
-
-pin = pytest.importorskip("pinocchio")
 
 TRIALS = int(os.environ.get("LISSOM_KIN_TRIALS", "2000"))
 ARMS = {"lwr4": robot.lwr4, "iiwa7": robot.iiwa7}

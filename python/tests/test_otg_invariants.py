@@ -325,7 +325,8 @@ def test_replanning_every_cycle_mostly_keeps_the_plan_and_more_often_than_ruckig
     point, and each replan's round-off moves those points apart; before the padding to a
     common end (`ends_near`), the balance point of narrow windows and the isolated earliest
     points within `tol::EARLIEST_GOAL`, lissom left its plan in 142 of the 400."""
-    pytest.importorskip("ruckig")
+    import ruckig  # noqa: F401
+
     arrays = full_states(np.random.default_rng(SEED + 7), REPLAN_TRIALS, 7)
     names = [n for n in arrays if n.startswith(("current_", "target_", "max_"))]
     ours = theirs = 0

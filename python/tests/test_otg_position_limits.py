@@ -16,10 +16,9 @@ import os
 import lissom
 import numpy as np
 import pytest
+import ruckig  # noqa: E402
 from lissom import otg
 from otg_poslim_families import KINDS, draw, hardest_reach
-
-ruckig = pytest.importorskip("ruckig")
 
 TRIALS = int(os.environ.get("LISSOM_POSLIM_TRIALS", "250"))
 TOL = 1e-9

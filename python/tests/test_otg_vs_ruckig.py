@@ -33,10 +33,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import ruckig  # noqa: E402
 from lissom import otg
 from otg_families import FAMILIES, FINAL_TOL, Batch, check_trajectory, draw, in_safe_set
-
-ruckig = pytest.importorskip("ruckig")
 
 TRIALS = int(os.environ.get("LISSOM_OTG_TRIALS", "100000"))
 SEED = int(os.environ.get("LISSOM_OTG_SEED", "20261214"))

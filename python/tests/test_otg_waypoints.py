@@ -17,11 +17,10 @@ import re
 import lissom
 import numpy as np
 import pytest
+import ruckig  # noqa: E402
 from lissom import otg
 from otg_families import check_trajectory
 from otg_waypoint_problems import draw, ruckig_straight_s, stop_at_each_s
-
-ruckig = pytest.importorskip("ruckig")
 
 TRIALS = int(os.environ.get("LISSOM_WAYPOINT_TRIALS", "30"))
 SEED = 20261214

@@ -13,10 +13,8 @@ from pathlib import Path
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("MPLBACKEND", "Agg")
 
+import mujoco  # noqa: E402, F401  (a broken install must fail, not skip)
 import pytest
-
-pytest.importorskip("mujoco")
-
 from lissom.cli import main  # noqa: E402
 from lissom.sim.drivers import ControllerDriver  # noqa: E402
 from lissom.sim.handover import main_driver_name  # noqa: E402

@@ -75,9 +75,9 @@ def test_joint_guard_turns_toward_a_reference_coming_back(driver: ReactiveDriver
 def test_imm_estimate_tracks_the_hand_better_than_constant_velocity(scenario: str) -> None:
     """The built-in driver's default estimator (the IMM bank) against one constant-velocity
     filter, in the simulated hand-over: lower RMS error of the estimate while tracking."""
-    pytest.importorskip("mujoco")
     from dataclasses import replace
 
+    import mujoco  # noqa: F401  (a broken install must fail, not skip)
     from lissom.sim.drivers import DriverConfig
     from lissom.sim.metrics import metrics
     from lissom.sim.run import simulate

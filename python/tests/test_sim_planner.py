@@ -7,11 +7,9 @@ import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
+import mujoco  # noqa: E402, F401  (a broken install must fail, not skip)
 import numpy as np
 import pytest
-
-pytest.importorskip("mujoco")
-
 from lissom import collision, robot  # noqa: E402
 from lissom.controller import Observation  # noqa: E402
 from lissom.sim.drivers import ControllerDriver, DriverConfig  # noqa: E402

@@ -9,11 +9,9 @@ from pathlib import Path
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("MPLBACKEND", "Agg")
 
+import mujoco  # noqa: E402, F401  (a broken install must fail, not skip)
 import numpy as np
 import pytest
-
-pytest.importorskip("mujoco")
-
 from lissom.cli import main  # noqa: E402
 from lissom.report import plots  # noqa: E402
 from lissom.report.video import render_frames  # noqa: E402
@@ -77,7 +75,7 @@ def test_report_files_exist(report_dir: Path) -> None:
 def test_metrics_have_the_issue_keys_and_baselines(report_dir: Path) -> None:
     m = json.loads((report_dir / "metrics.json").read_text())
     assert METRIC_KEYS <= set(m)
-    assert set(m["max_limit_ratio"]) == {"velocity", "acceleration", "jerk"}
+    assert set(m["max_limit_ratio"]) == {"position", "velocity", "acceleration", "jerk"}
     assert set(m["cycle_us"]) == {"p50", "p99", "p999", "max"}
     assert set(m["tracking_error_m"]) == {"rms", "max"}
     assert all(set(e) == {"t_s", "kind", "detail"} for e in m["events"])

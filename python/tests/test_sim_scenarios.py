@@ -6,10 +6,8 @@ import os
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
+import mujoco  # noqa: E402, F401  (a broken install must fail, not skip)
 import pytest
-
-pytest.importorskip("mujoco")
-
 from lissom.sim.metrics import metrics  # noqa: E402
 from lissom.sim.run import simulate  # noqa: E402
 from lissom.sim.scenario import shipped_scenario, shipped_scenarios  # noqa: E402

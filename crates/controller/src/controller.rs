@@ -70,6 +70,9 @@ pub struct Controller {
     pub(crate) state: SupervisorState,
     pub(crate) status: Status,
     pub(crate) stop_cause: Status,
+    /// The fault codes logged since the last reset, one bit per code (`-code`): a fault that
+    /// persists (a following error while the arm is held) is logged once, not every cycle.
+    pub(crate) faults_logged: u64,
     pub(crate) suspend_cause: Option<SuspendCause>,
     pub(crate) state_since_s: Real,
     pub(crate) stop_clear_since_s: Option<Real>,
@@ -150,6 +153,7 @@ impl Controller {
             state: SupervisorState::Idle,
             status: Status::Idle,
             stop_cause: Status::Idle,
+            faults_logged: 0,
             suspend_cause: None,
             state_since_s: 0.0,
             stop_clear_since_s: None,
@@ -292,6 +296,7 @@ impl Controller {
         self.state = SupervisorState::Idle;
         self.status = Status::Idle;
         self.stop_cause = Status::Idle;
+        self.faults_logged = 0;
         self.suspend_cause = None;
         self.replan_requested = false;
         self.last_t_s = None;
@@ -361,11 +366,7 @@ impl Controller {
         let log_t = if t.is_finite() { t } else { self.last_t_s.unwrap_or(0.0) };
         let trigger = match fault {
             Some(code) => {
-                self.log.push(log_t, EventKind::Fault, code as i32);
-                // The first fault is the one reported until reset.
-                if !self.stop_cause.is_fault() {
-                    self.stop_cause = code;
-                }
+                self.latch_fault(code, log_t);
                 Some(Trigger::FaultRaised)
             }
             None => self.monitor_events(observation, t, plan_accepted),
@@ -376,10 +377,7 @@ impl Controller {
             }
         }
         if let Err(code) = self.move_one_cycle(log_t) {
-            self.log.push(log_t, EventKind::Fault, code as i32);
-            if !self.stop_cause.is_fault() {
-                self.stop_cause = code;
-            }
+            self.latch_fault(code, log_t);
             if let Some(next) = next_state(self.state, Trigger::FaultRaised) {
                 self.enter(next, log_t);
             }
@@ -395,6 +393,19 @@ impl Controller {
         self.status = self.status_code();
         self.fill(command);
         self.status
+    }
+
+    /// Latch `code`: the first fault is the one reported until reset; each code is logged the
+    /// first time it is raised since the last reset.
+    fn latch_fault(&mut self, code: Status, t_s: Real) {
+        let bit = 1u64 << ((code as i32).unsigned_abs() % 64);
+        if self.faults_logged & bit == 0 {
+            self.faults_logged |= bit;
+            self.log.push(t_s, EventKind::Fault, code as i32);
+        }
+        if !self.stop_cause.is_fault() {
+            self.stop_cause = code;
+        }
     }
 
     fn status_code(&self) -> Status {

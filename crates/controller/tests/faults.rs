@@ -184,6 +184,35 @@ fn arm_not_following_its_commands() {
 }
 
 #[test]
+fn a_fault_that_persists_is_logged_once_until_reset() {
+    // The person holds the arm 0.3 rad off its command for the whole second after the fault:
+    // every cycle fails the following check, and the log says so once.
+    let mut run = Run::new(controller());
+    let limits = config().joint_limits;
+    let qb = [0.6, 0.3, 0.2, -0.9, 0.1, 0.7, 0.3];
+    let main = JointTrajectory::through_waypoints(&[&Q0[..], &qb[..]], &limits, 0.5).expect("plan");
+    run.step_with(&[], None, None, Some(PlanUpdate { t1_s: 0.0, trajectory: &main, object_in_base_m: None }));
+    for _ in 0..50 {
+        run.step();
+    }
+    let faults = |run: &Run| run.controller.events().iter().filter(|e| e.kind == EventKind::Fault).count();
+    for _ in 0..100 {
+        let held = run.trace.last().expect("row").q;
+        run.q = held;
+        run.q[3] += 0.3;
+        assert_eq!(run.step(), Status::FaultFollowingError);
+        // The step copied the command into the measured state; the push goes on next cycle.
+    }
+    assert_eq!(faults(&run), 1, "one fault entry for 100 faulty cycles");
+    run.controller.reset();
+    run.q[3] += 0.3;
+    run.step();
+    run.q[3] += 0.3;
+    assert_eq!(run.step(), Status::FaultFollowingError);
+    assert_eq!(faults(&run), 2, "after a reset the same fault is news again");
+}
+
+#[test]
 fn reset_clears_a_latched_fault() {
     let (mut run, _, _) = fault_run(|run| {
         run.k += 1;

@@ -77,7 +77,7 @@ def write_html(
         ("min distance to the body [m]", main["min_human_distance_m"]),
         (
             "max limit ratio v / a / j",
-            " / ".join(str(main["max_limit_ratio"][k]) for k in ("velocity", "acceleration", "jerk")),
+            " / ".join(f"{main['max_limit_ratio'][k]:.4f}" for k in ("velocity", "acceleration", "jerk")),
         ),
         (
             "controller step [µs] p50 / p99 / p99.9 / max",

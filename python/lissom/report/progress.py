@@ -35,8 +35,11 @@ class ProgressBar:
         self._shown = percent
         filled = int(fraction * self.width)
         elapsed = time.perf_counter() - self._start
+        # The time left, assuming the rest goes as fast as what is done.
+        left = f", {elapsed * (1.0 - fraction) / fraction:5.0f} s left" if 0.0 < fraction < 1.0 else ""
         line = (
-            f"\r{self.label:<22} [{'#' * filled}{'.' * (self.width - filled)}] {percent:3d}% {elapsed:5.1f} s"
+            f"\r{self.label:<22} [{'#' * filled}{'.' * (self.width - filled)}] {percent:3d}% "
+            f"{elapsed:5.1f} s{left}"
         )
         self.stream.write(line)
         if percent >= 100:

@@ -964,7 +964,12 @@ class ControllerDriver:
             )
         )
         events += self._translate_events(t, cmd)
-        if cmd.replan_requested and cmd.state in ("stopped", "replanning"):
+        if cmd.status.startswith("fault_"):
+            # A latched fault is a safe stop, held: the controller brakes at its full limits
+            # and stays stopped. Nothing here resets it (on a robot a person would look first);
+            # the run ends as a fault.
+            self.phase = "faulted"
+        elif cmd.replan_requested and cmd.state in ("stopped", "replanning"):
             # After a stop whose cause cleared, or MaxLoop: the controller asks for a new task.
             # The arm is at rest; give it the current phase's task again.
             self.controller.reset()
@@ -1034,7 +1039,7 @@ class ControllerDriver:
         jerk = (qdd - self.cmd_qdd) / self.cycle_s
         self.cmd_q, self.cmd_qdd = q, qdd
         # The controller is "done" after each of its tasks; the hand-over only after the retreat.
-        state = {"done": "done", "aborted": "aborted", "aborting": "aborted"}.get(
+        state = {"done": "done", "aborted": "aborted", "aborting": "aborted", "faulted": "fault"}.get(
             "aborting" if self.phase == "braking" and self.after_brake == "aborting" else self.phase,
             "executing" if cmd.state == "done" else cmd.state,
         )

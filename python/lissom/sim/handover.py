@@ -2,7 +2,8 @@
 
 ``run_handover(scenario, out_dir)`` writes into ``out_dir``:
 
-* ``metrics.json`` -- the main run's metrics (see :mod:`lissom.sim.metrics`), plus
+* ``metrics.json`` -- the main run's metrics (see :mod:`lissom.sim.metrics`), its ``class``
+  (:func:`lissom.sim.outcome.classify`) with the ``class_evidence``, plus
   ``baselines`` (the same metrics for each baseline) and ``comparison`` (the table's rows).
 * ``log.csv`` -- one row per control cycle of the main run (columns in ``docs/scenarios.md``).
 * ``joints.png``, ``timeline.png``, ``target.png``, ``distance.png``, ``baselines.png``.
@@ -22,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from lissom.sim.metrics import metrics as compute_metrics
+from lissom.sim.outcome import classify
 from lissom.sim.run import RunResult, simulate
 from lissom.sim.scenario import Scenario
 
@@ -91,7 +93,7 @@ def write_log_csv(result: RunResult, path: Path) -> Path:
 
 
 def summary_line(m: dict[str, Any]) -> str:
-    """One line: outcome, time to hand-over, events."""
+    """One line: the class (outcome when not classified), time to hand-over, events."""
     kinds: dict[str, int] = {}
     for e in m["events"]:
         if e["kind"] in ("suspend", "resume", "stop", "grasp", "release", "contact", "abort", "unreachable"):
@@ -99,7 +101,7 @@ def summary_line(m: dict[str, Any]) -> str:
     events = ", ".join(f"{k} x{v}" for k, v in kinds.items()) or "none"
     t = "-" if m["handover_time_s"] is None else f"{m['handover_time_s']:.2f} s"
     return (
-        f"{m['scenario']}: {m['outcome']} (hand-over at {t}; driver {m['driver']}; "
+        f"{m['scenario']}: {m.get('class', m['outcome'])} (hand-over at {t}; driver {m['driver']}; "
         f"events: {events}; contacts {m['robot_human_contacts']}; "
         f"{m['realtime_factor']}x real time)"
     )
@@ -159,6 +161,7 @@ def run_handover(
             runs[name] = simulate(scenario, name, progress=ProgressBar(f"baseline {name}", enabled=progress))
     all_metrics = {name: compute_metrics(r) for name, r in runs.items()}
     m = dict(all_metrics[main_name])
+    m["class"], m["class_evidence"] = classify(main)
     m["scenario_config"] = asdict(scenario)
     m["baselines"] = {
         k: {kk: vv for kk, vv in v.items() if kk != "events"}

@@ -17,7 +17,14 @@ import numpy.typing as npt
 
 from lissom.sim.run import GRASP_POINT_ABOVE_CENTER_M, RunResult
 
-__all__ = ["estimate_lag_s", "log_dimensionless_jerk", "metrics", "tracking_mask"]
+__all__ = [
+    "commanded_jerk",
+    "estimate_lag_s",
+    "limit_ratios",
+    "log_dimensionless_jerk",
+    "metrics",
+    "tracking_mask",
+]
 
 F64 = npt.NDArray[np.float64]
 
@@ -71,6 +78,33 @@ def log_dimensionless_jerk(t_s: F64, position: F64) -> float:
     return -math.log(dlj) if dlj > 0 else math.nan
 
 
+def commanded_jerk(result: RunResult) -> F64:
+    """Jerk of the commanded motion from the commanded accelerations, so that the ratio holds
+    for any driver: the mean jerk over each cycle, which a limit-keeping OTG bounds."""
+    qdd = result.log["qdd_cmd"]
+    if len(qdd) < 2:
+        return qdd * 0.0
+    return np.vstack(
+        [np.zeros((1, qdd.shape[1])), np.diff(qdd, axis=0) / result.scenario.run.control_cycle_s]
+    )
+
+
+def limit_ratios(result: RunResult) -> dict[str, float]:
+    """The largest ratio of each commanded quantity to its limit over the run, unrounded (a
+    ratio above 1 is a breach however small). ``position`` is the largest excursion from the
+    middle of a joint's range as a fraction of its half range (above 1: out of range)."""
+    log, lim = result.log, result.limits
+    q = log["q_cmd"]
+    middle = 0.5 * (lim["position_max"] + lim["position_min"])
+    half_range = 0.5 * (lim["position_max"] - lim["position_min"])
+    return {
+        "position": float(np.max(np.abs(q - middle) / half_range)),
+        "velocity": float(np.max(np.abs(log["qd_cmd"]) / lim["velocity_max"])),
+        "acceleration": float(np.max(np.abs(log["qdd_cmd"]) / lim["acceleration_max"])),
+        "jerk": float(np.max(np.abs(commanded_jerk(result)) / lim["jerk_max"])),
+    }
+
+
 def _percentiles_us(cycle_ns: F64) -> dict[str, float]:
     us = cycle_ns / 1000.0
     return {
@@ -85,18 +119,8 @@ def metrics(result: RunResult) -> dict[str, Any]:
     """The metrics of one run (see the module docs)."""
     log = result.log
     t = log["t_s"]
-    cycle_s = result.scenario.run.control_cycle_s
-    lim = result.limits
-    qd = log["qd_cmd"]
-    qdd = log["qdd_cmd"]
-    # Jerk of the commanded motion from the commanded accelerations, so that the ratio holds
-    # for any driver (it is the mean jerk over each cycle, which a limit-keeping OTG bounds).
-    jerk = np.vstack([np.zeros((1, qdd.shape[1])), np.diff(qdd, axis=0) / cycle_s]) if len(t) > 1 else qdd * 0
-    ratio = {
-        "velocity": round(float(np.max(np.abs(qd) / lim["velocity_max"])), 4),
-        "acceleration": round(float(np.max(np.abs(qdd) / lim["acceleration_max"])), 4),
-        "jerk": round(float(np.max(np.abs(jerk) / lim["jerk_max"])), 4),
-    }
+    ratio = limit_ratios(result)
+    jerk = commanded_jerk(result)
     mask = tracking_mask(result)
     truth = log["target_truth"]
     est = log["target_estimate"]

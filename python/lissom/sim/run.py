@@ -205,10 +205,11 @@ def simulate(
         "min_hand_distance_m": np.zeros(n_cycles),
         "looking_away": np.zeros(n_cycles),
         "grasped": np.zeros(n_cycles, dtype=bool),
+        "contact": np.zeros(n_cycles, dtype=bool),
         "events": [],
     }
     # The log's columns as locals: one store per column and cycle, no dictionary lookups.
-    log_t, log_grasped = log["t_s"], log["grasped"]
+    log_t, log_grasped, log_contact = log["t_s"], log["grasped"], log["contact"]
     log_state, log_mode, log_primitive, log_events = (
         log["state"],
         log["mode"],
@@ -357,6 +358,7 @@ def simulate(
         # The servo (Scene.servo, inlined): position actuators aimed ahead by the velocity lead,
         # plus the model-based feed-forward M qdd_ref + bias.
         ctrl_refs = q_refs + velocity_lead_s * qd_refs
+        contact_in_cycle = False
         for s in range(substeps):
             ctrl[:] = ctrl_refs[s]
             mujoco.mj_mulM(model, data, mass_times_qdd, qdd_refs[s])
@@ -366,6 +368,7 @@ def simulate(
                 n = scene.robot_person_contacts()
                 if n:
                     contact_steps += 1
+                    contact_in_cycle = True
                     if not in_contact:
                         contacts += 1
                         event("contact", f"robot touches the person ({n} contact points)", float(data.time))
@@ -429,6 +432,7 @@ def simulate(
             log_measurement[k] = delivered[-1].position
         log_tcp[k] = tcp
         log_grasped[k] = grasped
+        log_contact[k] = contact_in_cycle
         log_events.append(";".join(row_events))
         k_last = k
 
@@ -445,7 +449,7 @@ def simulate(
             video.labels.append(f"t={t:5.2f} s  {cmd.state}/{cmd.primitive}")
         if progress is not None and k % progress_every == 0:
             progress(t / run.duration_s)
-        if cmd.state in ("done", "aborted") and end_at_s is None:
+        if cmd.state in ("done", "aborted", "fault") and end_at_s is None:
             end_at_s = t + SETTLE_S + (2.0 if cmd.state == "aborted" else 0.0)
         if end_at_s is not None and t >= end_at_s:
             break
@@ -478,8 +482,8 @@ def simulate(
     )
     if released:
         outcome = "handed_over"
-    elif final_state == "aborted":
-        outcome = "aborted"
+    elif final_state in ("aborted", "fault"):
+        outcome = final_state
     else:
         outcome = "timeout"
     counts = {status: 0 for status in ("measured", "outlier", "dropout", "occluded")}

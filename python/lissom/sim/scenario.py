@@ -28,8 +28,10 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "VisionConfig",
+    "dump_scenario",
     "load_scenario",
     "parse_scenario",
+    "scenario_tables",
     "shipped_scenario",
     "shipped_scenarios",
 ]
@@ -281,6 +283,45 @@ def load_scenario(path: str | os.PathLike[str]) -> Scenario:
     except tomllib.TOMLDecodeError as e:
         raise ScenarioError("", f"{p}: not valid TOML: {e}") from e
     return parse_scenario(data, name=p.stem)
+
+
+def scenario_tables(scenario: Scenario) -> dict[str, dict[str, Any]]:
+    """The scenario as the tables of its file (tuples as lists): what :func:`parse_scenario` reads."""
+
+    def plain(value: Any) -> Any:
+        return [plain(v) for v in value] if isinstance(value, tuple | list) else value
+
+    return {
+        section: {f.name: plain(getattr(table, f.name)) for f in fields(table)}
+        for section, table in (("run", scenario.run), ("vision", scenario.vision), ("human", scenario.human))
+    }
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        # repr round-trips exactly, so a written scenario reproduces its run to the bit.
+        return repr(value)
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise TypeError(f"no TOML form for {type(value).__name__}")
+
+
+def dump_scenario(scenario: Scenario, *, header: str = "") -> str:
+    """The scenario as a complete TOML file (every key written) that :func:`load_scenario` reads
+    back to an equal scenario; ``header`` lines go first as comments."""
+    lines = [f"# {line}" if line else "#" for line in header.splitlines()]
+    for section, table in scenario_tables(scenario).items():
+        if lines:
+            lines.append("")
+        lines.append(f"[{section}]")
+        lines += [f"{key} = {_toml_value(value)}" for key, value in table.items()]
+    return "\n".join(lines) + "\n"
 
 
 def shipped_scenarios() -> list[str]:
