@@ -3,6 +3,7 @@
 #   make demo-otg plan a 7-DoF trajectory and write a plot (out/otg_demo.png)
 #   make test    formatting, lints, Rust tests, Python tests (incl. >= 1e5 problems vs Ruckig)
 #   make bench   side-by-side benchmark against Ruckig, written to bench/runs/<date>-<what>/
+#   make campaign  N hand-overs drawn from the default distribution (docs/campaign.md), out/campaign/
 #
 # Needs python3 (with venv) and a Rust toolchain with rustfmt and clippy; .ci/run installs them
 # on a fresh Debian machine. Python tools go into .venv, pinned by constraints.txt.
@@ -29,7 +30,10 @@ BUILD_INPUTS := Cargo.toml Cargo.lock pyproject.toml \
 
 PY_DIRS := python bench examples
 
-.PHONY: test demo demo-otg bench bench-rust trials fmt lint build deps clean-stamps
+.PHONY: test demo demo-otg bench bench-rust trials campaign fmt lint build deps clean-stamps
+
+N ?= 1000
+SEED ?= 0
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -64,6 +68,9 @@ demo-otg: $(BUILD_STAMP)
 
 bench: $(BUILD_STAMP)
 	$(BIN)/python bench/otg_bench.py
+
+campaign: $(BUILD_STAMP)
+	$(BIN)/lissom campaign --n $(N) --seed $(SEED) --out out/campaign --progress
 
 bench-rust:
 	cargo bench -p lissom-otg
