@@ -102,6 +102,7 @@ def test_log_csv_has_the_columns(report_dir: Path) -> None:
         "target_estimate_x_m",
         "target_measurement_z_m",
         "min_human_distance_m",
+        "contact",
         "events",
     ):
         assert col in header, col

@@ -157,6 +157,7 @@ impl JointGuard {
     /// limit the velocity toward it is bounded by what can still brake before the margin, at
     /// half the acceleration limit.
     pub fn track_velocity(&mut self, qd_ref: &[Real], qdd_ref: &[Real]) -> Result<(), PlanError> {
+        let from = self.state;
         self.mode = Plan::Tracking;
         self.set_limits(1.0);
         self.load_current();
@@ -182,7 +183,56 @@ impl JointGuard {
             plan(&self.input, &mut self.trajectory)?;
         }
         self.sample(self.cycle_s);
+        self.keep_stoppable_within_limits(&from)
+    }
+
+    /// The viability check that keeps the position limits whatever the velocity references
+    /// ask: where the state just commanded could not brake (at the full limits) before a
+    /// position limit, that joint takes one cycle of the full brake from `from`, the previous
+    /// command, instead. Every command that passes could stop inside, so by induction every
+    /// command can: the brake from a state on a time-optimal stop is the rest of that stop.
+    fn keep_stoppable_within_limits(&mut self, from: &JointState) -> Result<(), PlanError> {
+        let mut candidate = Trajectory::new();
+        self.plan_brake(&self.state, 1.0, &mut candidate)?;
+        let l = &self.limits;
+        let outside = |trajectory: &Trajectory, i: usize| {
+            let (p, _, _, _) = trajectory.profile(i).at(trajectory.duration_s());
+            p < l.position_min_rad[i] || p > l.position_max_rad[i]
+        };
+        if !(0..self.dofs).any(|i| outside(&candidate, i)) {
+            return Ok(());
+        }
+        let mut stop = Trajectory::new();
+        self.plan_brake(from, 1.0, &mut stop)?;
+        for i in 0..self.dofs {
+            if outside(&candidate, i) {
+                let (p, v, a, _) = stop.profile(i).at(self.cycle_s);
+                self.state.q[i] = p;
+                self.state.qd[i] = v;
+                self.state.qdd[i] = a;
+            }
+        }
         Ok(())
+    }
+
+    /// Each joint's time-optimal stop from `state` at `fraction` of the acceleration and jerk
+    /// limits, on its own time (no synchronization), into `out`.
+    fn plan_brake(&self, state: &JointState, fraction: Real, out: &mut Trajectory) -> Result<(), PlanError> {
+        let mut input = self.input;
+        for i in 0..self.dofs {
+            input.max_velocity[i] = self.limits.velocity_max_rad_s[i];
+            input.max_acceleration[i] = fraction * self.limits.acceleration_max_rad_s2[i];
+            input.max_jerk[i] = fraction * self.limits.jerk_max_rad_s3[i];
+            input.current_position[i] = state.q[i];
+            input.current_velocity[i] = state.qd[i];
+            input.current_acceleration[i] = state.qdd[i];
+            input.target_velocity[i] = 0.0;
+            input.target_acceleration[i] = 0.0;
+        }
+        input.control_interface = ControlInterface::Velocity;
+        input.synchronization = Synchronization::None;
+        input.minimum_duration_s = None;
+        plan(&input, out)
     }
 
     /// Start (or continue) the fastest stop within `fraction` of the acceleration and jerk
@@ -229,21 +279,7 @@ impl JointGuard {
         };
         let mut fresh = Trajectory::new();
         let (trajectory, t) = if replan {
-            let mut input = self.input;
-            for i in 0..self.dofs {
-                input.max_velocity[i] = self.limits.velocity_max_rad_s[i];
-                input.max_acceleration[i] = fraction * self.limits.acceleration_max_rad_s2[i];
-                input.max_jerk[i] = fraction * self.limits.jerk_max_rad_s3[i];
-                input.current_position[i] = self.state.q[i];
-                input.current_velocity[i] = self.state.qd[i];
-                input.current_acceleration[i] = self.state.qdd[i];
-                input.target_velocity[i] = 0.0;
-                input.target_acceleration[i] = 0.0;
-            }
-            input.control_interface = ControlInterface::Velocity;
-            input.synchronization = Synchronization::None;
-            input.minimum_duration_s = None;
-            plan(&input, &mut fresh)?;
+            self.plan_brake(&self.state, fraction, &mut fresh)?;
             (&fresh, dt_s)
         } else {
             (&self.trajectory, self.elapsed_s + dt_s)

@@ -75,6 +75,7 @@ def write_log_csv(result: RunResult, path: Path) -> Path:
         ("min_hand_distance_m", log["min_hand_distance_m"]),
         ("looking_away", log["looking_away"]),
         ("grasped", log["grasped"].astype(int)),
+        ("contact", log["contact"].astype(int)),
         ("events", log["events"]),
     ]
     with open(path, "w", newline="", encoding="utf-8") as f:
