@@ -37,7 +37,11 @@ def _rate(runs: list[dict]) -> str:
 
 
 def _breakdown(title: str, groups: list[tuple[str, list[dict]]]) -> list[str]:
-    lines = [f"| {title} | runs | handed over (95 % CI) | " + " | ".join(c for c in CLASSES if c != "handed_over") + " |"]
+    lines = [
+        f"| {title} | runs | handed over (95 % CI) | "
+        + " | ".join(c for c in CLASSES if c != "handed_over")
+        + " |"
+    ]
     lines.append("|---" * (3 + len(CLASSES) - 1) + "|")
     for label, runs in groups:
         counts = [str(sum(r["class"] == c for r in runs)) for c in CLASSES if c != "handed_over"]
@@ -69,8 +73,15 @@ def summarize(campaign: dict, timing: dict) -> str:
     lines += [f"| {c} | {counts[c]} | {100 * counts[c] / n:.1f} % |" for c in CLASSES]
     handed = [r for r in runs if r["class"] == "handed_over"]
     times = [r["metrics"]["handover_time_s"] for r in handed]
-    dist = [r["metrics"]["min_human_distance_m"] for r in runs if r.get("metrics") and r["metrics"]["min_human_distance_m"] is not None]
-    ratios = {k: max(r["evidence"]["limit_ratio"][k] for r in runs if "evidence" in r) for k in ("position", "velocity", "acceleration", "jerk")}
+    dist = [
+        r["metrics"]["min_human_distance_m"]
+        for r in runs
+        if r.get("metrics") and r["metrics"]["min_human_distance_m"] is not None
+    ]
+    ratios = {
+        k: max(r["evidence"]["limit_ratio"][k] for r in runs if "evidence" in r)
+        for k in ("position", "velocity", "acceleration", "jerk")
+    }
     slowest = max(handed, key=lambda r: r["metrics"]["handover_time_s"]) if handed else None
     lines += [
         "",
@@ -78,18 +89,31 @@ def summarize(campaign: dict, timing: dict) -> str:
         "",
         f"- hand-over time [s], p50 / p90 / p99 / max: {_percentiles(times)}"
         + (f" (slowest: run {slowest['index']})" if slowest else ""),
-        f"- closest approach of the arm to the body (offering hand and forearm excluded) [m], min / p1 / p50: "
-        + (f"{min(dist):.3f} / {np.percentile(dist, 1):.3f} / {np.percentile(dist, 50):.3f}" if dist else "–"),
+        "- closest approach of the arm to the body (offering hand and forearm excluded) [m], min / p1 / p50: "
+        + (
+            f"{min(dist):.3f} / {np.percentile(dist, 1):.3f} / {np.percentile(dist, 50):.3f}" if dist else "–"
+        ),
         "- largest commanded / limit over all runs: " + ", ".join(f"{k} {v:.12f}" for k, v in ratios.items()),
         "",
         "## By hand motion",
         "",
     ]
     motions = sorted({r["scenario"]["human"]["hand_motion"] for r in runs})
-    lines += _breakdown("motion", [(m, [r for r in runs if r["scenario"]["human"]["hand_motion"] == m]) for m in motions])
+    lines += _breakdown(
+        "motion", [(m, [r for r in runs if r["scenario"]["human"]["hand_motion"] == m]) for m in motions]
+    )
     bins = [(0.0, 0.1), (0.1, 0.2), (0.2, 0.3), (0.3, 0.4), (0.4, 10.0)]
     lines += ["", "## By hand speed [m/s]", ""]
-    lines += _breakdown("speed", [(f"{a:g}-{b:g}" if b < 10 else f">= {a:g}", [r for r in runs if a <= r["scenario"]["human"]["hand_speed_m_s"] < b]) for a, b in bins])
+    lines += _breakdown(
+        "speed",
+        [
+            (
+                f"{a:g}-{b:g}" if b < 10 else f">= {a:g}",
+                [r for r in runs if a <= r["scenario"]["human"]["hand_speed_m_s"] < b],
+            )
+            for a, b in bins
+        ],
+    )
 
     def intrusion_s(r: dict) -> float:
         return sum(e - s for s, e in r["scenario"]["human"]["intrusions"])
@@ -109,7 +133,13 @@ def summarize(campaign: dict, timing: dict) -> str:
         ],
     )
     failing = [r for r in runs if r["class"] in FAILURE_CLASSES]
-    lines += ["", f"## Failing runs ({len(failing)})", "", "Each reproduces alone: `lissom handover --scenario failures/<file>`.", ""]
+    lines += [
+        "",
+        f"## Failing runs ({len(failing)})",
+        "",
+        "Each reproduces alone: `lissom handover --scenario failures/<file>`.",
+        "",
+    ]
     for c in FAILURE_CLASSES:
         of_class = [r for r in failing if r["class"] == c]
         if of_class:
@@ -129,7 +159,9 @@ def main() -> None:
     timing = json.loads((args.campaign_dir / "timing.json").read_text())
     args.to.mkdir(parents=True, exist_ok=True)
     (args.to / "summary.md").write_text(summarize(campaign, timing), encoding="utf-8")
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
+    commit = subprocess.run(
+        ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True
+    ).stdout.strip()
     (args.to / "setup.md").write_text(
         f"# Setup\n\n- command: `{args.command}`\n- summary: `.venv/bin/python bench/campaign_summary.py {args.campaign_dir} --to {args.to} --command ...`\n"
         f"- commit: {commit}, lissom {campaign['lissom_version']}\n- machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}\n"

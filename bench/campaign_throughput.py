@@ -47,7 +47,11 @@ def main() -> None:
     rows = []
     texts = {}
     with tempfile.TemporaryDirectory() as tmp:
-        for label, kwargs in (("1 worker (inline)", {"workers": 1}), ("2 local workers", {"workers": 2}), ("Ray, local cluster", {"ray_address": "auto"})):
+        for label, kwargs in (
+            ("1 worker (inline)", {"workers": 1}),
+            ("2 local workers", {"workers": 2}),
+            ("Ray, local cluster", {"ray_address": "auto"}),
+        ):
             out = Path(tmp) / label.split()[0]
             start = time.perf_counter()
             summary = run_campaign(d, n=args.n, seed=args.seed, out_dir=out, **kwargs)
@@ -66,7 +70,10 @@ def main() -> None:
         "| executor | wall [s] | runs only [s] | runs/s | speed-up |",
         "|---|---|---|---|---|",
     ]
-    lines += [f"| {label} | {wall:.1f} | {runs:.1f} | {rate:.2f} | {rate / base:.2f} |" for label, wall, runs, rate, _ in rows]
+    lines += [
+        f"| {label} | {wall:.1f} | {runs:.1f} | {rate:.2f} | {rate / base:.2f} |"
+        for label, wall, runs, rate, _ in rows
+    ]
     lines += ["", f"`campaign.json` identical across the three: **{same}**."]
     summary_md = "\n".join(lines) + "\n"
     setup = f"""# Setup
