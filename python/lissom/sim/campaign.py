@@ -22,6 +22,7 @@ import concurrent.futures as futures
 import json
 import multiprocessing
 import os
+import signal
 import time
 import traceback
 from collections.abc import Callable, Iterator
@@ -136,25 +137,36 @@ def _local(tasks: list[_Task], workers: int) -> Iterator[dict[str, Any]]:
     # spawn, not fork: a fresh interpreter per worker, the same on every platform, and no
     # copied MuJoCo or thread state.
     context = multiprocessing.get_context("spawn")
-    with futures.ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-        pending = {pool.submit(run_one, t): t for t in tasks}
-        try:
-            for done in futures.as_completed(pending):
-                task = pending[done]
-                try:
-                    yield done.result()
-                except Exception as e:  # the worker process died (a segfault, killed)
-                    yield {
-                        "index": task.index,
-                        "scenario": task.tables,
-                        "class": "crash",
-                        "outcome": "crash",
-                        "error": f"worker died: {type(e).__name__}: {e}",
-                        "wall_s": 0.0,
-                    }
-        finally:
-            for f in pending:
-                f.cancel()
+    # Ctrl-C goes to the whole process group: the workers ignore it and the caller decides.
+    pool = futures.ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_ignore_sigint)
+    pending = {pool.submit(run_one, t): t for t in tasks}
+    try:
+        for done in futures.as_completed(pending):
+            task = pending[done]
+            try:
+                yield done.result()
+            except Exception as e:  # the worker process died (a segfault, killed)
+                yield {
+                    "index": task.index,
+                    "scenario": task.tables,
+                    "class": "crash",
+                    "outcome": "crash",
+                    "error": f"worker died: {type(e).__name__}: {e}",
+                    "wall_s": 0.0,
+                }
+    finally:
+        # Ctrl-C or an early close: drop what has not started and stop the runs under way
+        # (Python 3.14 has terminate_workers(); before it, the pool's own process table).
+        processes = list((getattr(pool, "_processes", None) or {}).values())
+        unfinished = any(not f.done() for f in pending)
+        pool.shutdown(wait=False, cancel_futures=True)
+        if unfinished:
+            for process in processes:
+                process.terminate()
+
+
+def _ignore_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _ray(tasks: list[_Task], address: str) -> Iterator[dict[str, Any]]:
