@@ -8,12 +8,61 @@
 //! * [`JointGuard::brake`]: the fastest stop within (a fraction of) the limits: every joint
 //!   brings its velocity to zero on its own time-optimal profile (no synchronization, so no
 //!   joint waits for another). Planned once and then sampled, so the stop is deterministic.
+//!
+//! **Why every command stays within the velocity limit.** The velocity interface of the OTG
+//! does not bound the velocity, and a state can be inside every limit and still be doomed:
+//! with `a > 0` at `v`, bringing the acceleration to zero at jerk `j` ends at `v + a^2 / 2j`.
+//! The guard keeps every commanded state *recoverable* (`|a| <= amax`, `|v| <= vmax` and
+//! `|v + a|a| / 2j| <= vmax` at the full jerk limit, [`recoverable`]), which holds along any
+//! time-optimal profile from a recoverable state to a target that can be both reached and left
+//! within the velocity limit (`|v| + a^2 / 2j <= vmax`, [`reachable_target`]): in every
+//! constant-jerk piece of such a profile `v + a|a| / 2j` moves monotonically toward its value
+//! at the target. So tracking trims its references to such targets and checks the sample; a
+//! joint whose time-synchronized profile (stretched to another joint's duration) leaves the
+//! recoverable set takes its own time-optimal profile instead. A brake at a fraction of the
+//! jerk limit is recoverable only when the fraction is large enough for the state
+//! ([`brake_fraction_needed`]); each joint's fraction is raised to that.
 
 use lissom_math::Real;
 use lissom_otg::{plan, ControlInterface, Input, PlanError, Synchronization, Trajectory};
 
 use crate::config::{JointLimitSet, MAX_JOINTS};
 use crate::trajectory::JointState;
+
+/// Targets keep this fraction inside the velocity and acceleration limits (and brakes inside the
+/// velocity limit), so that the OTG's round-off (1e-12 relative) never lands a command outside.
+const LIMIT_SHRINK: Real = 1e-6;
+
+/// Whether a joint at velocity `v` and acceleration `a` can still bring its acceleration to
+/// zero at jerk `jerk` without passing `vmax`, and is inside the velocity and acceleration
+/// limits.
+pub(crate) fn recoverable(v: Real, a: Real, vmax: Real, amax: Real, jerk: Real) -> bool {
+    let after_ramp = v + a * a.abs() / (2.0 * jerk);
+    a.abs() <= amax && v.abs() <= vmax && after_ramp.abs() <= vmax
+}
+
+/// The target nearest to `(v, a)` that a jerk-limited profile can reach from zero acceleration
+/// and leave to zero acceleration without passing `vmax`: `|v| + a^2 / 2j <= vmax`, the
+/// velocity clamped and kept, the acceleration reduced.
+pub(crate) fn reachable_target(v: Real, a: Real, vmax: Real, amax: Real, jerk: Real) -> (Real, Real) {
+    let v = v.clamp(-vmax, vmax);
+    let a_room = amax.min((2.0 * jerk * (vmax - v.abs())).max(0.0).sqrt());
+    (v, a.clamp(-a_room, a_room))
+}
+
+/// The smallest fraction of the jerk limit `jerk` with which a joint at `(v, a)` brings its
+/// acceleration to zero without passing `vmax` (at most 1: a state that needs more is not
+/// recoverable, and the full limit is the best left).
+pub(crate) fn brake_fraction_needed(v: Real, a: Real, vmax: Real, jerk: Real) -> Real {
+    if a == 0.0 {
+        return 0.0;
+    }
+    let room = if a > 0.0 { vmax - v } else { vmax + v };
+    if !(room > 0.0) {
+        return 1.0;
+    }
+    (a * a / (2.0 * jerk * room)).min(1.0)
+}
 
 /// What the guard is doing.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -34,6 +83,10 @@ pub struct JointGuard {
     state: JointState,
     input: Input,
     trajectory: Trajectory,
+    /// One joint's own one-cycle plan, when its synchronized profile leaves the recoverable
+    /// states (see the module documentation).
+    joint_input: Input,
+    joint_trajectory: Trajectory,
     mode: Plan,
     elapsed_s: Real,
 }
@@ -50,6 +103,10 @@ impl JointGuard {
             input.max_acceleration[i] = limits.acceleration_max_rad_s2[i];
             input.max_jerk[i] = limits.jerk_max_rad_s3[i];
         }
+        let mut joint_input = Input::new(1);
+        joint_input.synchronization = Synchronization::Time;
+        joint_input.cycle_s = cycle_s;
+        joint_input.minimum_duration_s = Some(cycle_s);
         Self {
             dofs,
             cycle_s,
@@ -58,6 +115,8 @@ impl JointGuard {
             state: JointState::at_rest(q),
             input,
             trajectory: Trajectory::new(),
+            joint_input,
+            joint_trajectory: Trajectory::new(),
             mode: Plan::Tracking,
             elapsed_s: 0.0,
         }
@@ -84,6 +143,29 @@ impl JointGuard {
         matches!(self.mode, Plan::Braking(_))
     }
 
+    /// The full limits, shrunk by [`LIMIT_SHRINK`] where targets must stay inside them:
+    /// `(vmax, amax, jmax)` of joint `i`.
+    fn target_limits(&self, i: usize) -> (Real, Real, Real) {
+        let l = &self.limits;
+        (
+            l.velocity_max_rad_s[i] * (1.0 - LIMIT_SHRINK),
+            l.acceleration_max_rad_s2[i] * (1.0 - LIMIT_SHRINK),
+            l.jerk_max_rad_s3[i],
+        )
+    }
+
+    /// Whether joint `i` of `state` is recoverable at the full limits.
+    fn joint_recoverable(&self, state: &JointState, i: usize) -> bool {
+        let l = &self.limits;
+        recoverable(
+            state.qd[i],
+            state.qdd[i],
+            l.velocity_max_rad_s[i],
+            l.acceleration_max_rad_s2[i],
+            l.jerk_max_rad_s3[i],
+        )
+    }
+
     fn set_limits(&mut self, fraction: Real) {
         for i in 0..self.dofs {
             self.input.max_velocity[i] = self.limits.velocity_max_rad_s[i];
@@ -108,6 +190,40 @@ impl JointGuard {
         }
     }
 
+    /// Plan and take one cycle of the tracking problem loaded in `self.input` (limits, current
+    /// state, targets, interface). Joints whose synchronized sample is not recoverable (or all,
+    /// when the synchronized plan fails) take one cycle of their own time-optimal profile to
+    /// the same target instead, which stays recoverable (module documentation).
+    fn step_tracking(&mut self) -> Result<(), PlanError> {
+        let start = self.state;
+        let synchronized = plan(&self.input, &mut self.trajectory).is_ok();
+        if synchronized {
+            self.sample(self.cycle_s);
+        }
+        for i in 0..self.dofs {
+            if synchronized && self.joint_recoverable(&self.state, i) {
+                continue;
+            }
+            let own = &mut self.joint_input;
+            own.control_interface = self.input.control_interface;
+            own.max_velocity[0] = self.input.max_velocity[i];
+            own.max_acceleration[0] = self.input.max_acceleration[i];
+            own.max_jerk[0] = self.input.max_jerk[i];
+            own.current_position[0] = start.q[i];
+            own.current_velocity[0] = start.qd[i];
+            own.current_acceleration[0] = start.qdd[i];
+            own.target_position[0] = self.input.target_position[i];
+            own.target_velocity[0] = self.input.target_velocity[i];
+            own.target_acceleration[0] = self.input.target_acceleration[i];
+            plan(own, &mut self.joint_trajectory)?;
+            let (p, v, a, _) = self.joint_trajectory.profile(0).at(self.cycle_s);
+            self.state.q[i] = p;
+            self.state.qd[i] = v;
+            self.state.qdd[i] = a;
+        }
+        Ok(())
+    }
+
     /// One cycle toward `reference` (the desired state at the next cycle).
     pub fn track(&mut self, reference: &JointState) -> Result<(), PlanError> {
         if self.mode != Plan::Tracking {
@@ -118,44 +234,37 @@ impl JointGuard {
         self.input.control_interface = ControlInterface::Position;
         self.input.synchronization = Synchronization::Time;
         self.input.minimum_duration_s = Some(self.cycle_s);
-        let l = &self.limits;
         for i in 0..self.dofs {
+            let l = &self.limits;
             let lo = l.position_min_rad[i] + self.margin_rad;
             let hi = l.position_max_rad[i] - self.margin_rad;
-            let vmax = l.velocity_max_rad_s[i] * (1.0 - 1e-6);
-            let amax = l.acceleration_max_rad_s2[i] * (1.0 - 1e-6);
-            let jmax = l.jerk_max_rad_s3[i];
+            let (vmax, amax, jmax) = self.target_limits(i);
             let mut q = reference.q[i];
-            let mut v = reference.qd[i].clamp(-vmax, vmax);
-            let mut a = reference.qdd[i].clamp(-amax, amax);
+            let mut v = reference.qd[i];
+            let mut a = reference.qdd[i];
             if q <= lo || q >= hi {
                 // At the position margin the reference is held at rest on the margin.
                 q = q.clamp(lo, hi);
                 v = 0.0;
                 a = 0.0;
             }
-            // The OTG rejects a target acceleration whose approach would have crossed the
-            // velocity limit (`v + a^2 / 2j <= vmax` for a < 0, `v - a^2 / 2j >= -vmax` for
-            // a > 0); trim it to the largest one that fits.
-            if a < 0.0 {
-                a = a.max(-(0.999 * 2.0 * jmax * (vmax - v)).max(0.0).sqrt());
-            } else if a > 0.0 {
-                a = a.min((0.999 * 2.0 * jmax * (v + vmax)).max(0.0).sqrt());
-            }
+            // A target the OTG can arrive at without crossing the velocity limit (it rejects
+            // the others) and leave without crossing it (else the next cycle is doomed).
+            let (v, a) = reachable_target(v, a, vmax, amax, jmax);
             self.input.target_position[i] = q;
             self.input.target_velocity[i] = v;
             self.input.target_acceleration[i] = a;
         }
-        plan(&self.input, &mut self.trajectory)?;
-        self.sample(self.cycle_s);
-        Ok(())
+        self.step_tracking()
     }
 
     /// One cycle toward the joint velocity `qd_ref` and acceleration `qdd_ref` (the Cartesian
     /// modes, whose references come from the velocity IK and need not be reachable in one
     /// cycle: a position target would make the OTG overshoot and come back). Near a position
     /// limit the velocity toward it is bounded by what can still brake before the margin, at
-    /// half the acceleration limit.
+    /// half the acceleration limit. The velocity interface does not bound the velocity on the
+    /// way: the targets are trimmed to ones that can be reached and left within it, and the
+    /// sample is checked (module documentation).
     pub fn track_velocity(&mut self, qd_ref: &[Real], qdd_ref: &[Real]) -> Result<(), PlanError> {
         self.mode = Plan::Tracking;
         self.set_limits(1.0);
@@ -163,46 +272,60 @@ impl JointGuard {
         self.input.control_interface = ControlInterface::Velocity;
         self.input.synchronization = Synchronization::Time;
         self.input.minimum_duration_s = Some(self.cycle_s);
-        let l = &self.limits;
         for i in 0..self.dofs {
-            let vmax = l.velocity_max_rad_s[i] * (1.0 - 1e-6);
-            let amax = l.acceleration_max_rad_s2[i] * (1.0 - 1e-6);
+            let l = &self.limits;
+            let (vmax, amax, jmax) = self.target_limits(i);
             let q = self.state.q[i];
             let room_hi = (l.position_max_rad[i] - self.margin_rad - q).max(0.0);
             let room_lo = (q - l.position_min_rad[i] - self.margin_rad).max(0.0);
             let v_hi = vmax.min((amax * room_hi).sqrt());
             let v_lo = vmax.min((amax * room_lo).sqrt());
             let v = qd_ref[i].clamp(-v_lo, v_hi);
-            let a = if v == qd_ref[i] { qdd_ref[i].clamp(-amax, amax) } else { 0.0 };
+            let a = if v == qd_ref[i] { qdd_ref[i] } else { 0.0 };
+            let (v, a) = reachable_target(v, a, vmax, amax, jmax);
             self.input.target_velocity[i] = v;
             self.input.target_acceleration[i] = a;
         }
-        if plan(&self.input, &mut self.trajectory).is_err() {
-            self.input.synchronization = Synchronization::None;
-            plan(&self.input, &mut self.trajectory)?;
+        self.step_tracking()
+    }
+
+    /// The brake problem at `fraction` of the acceleration and jerk limits from the commanded
+    /// state, into `input`. Each joint's fraction is raised to what its state needs not to
+    /// pass the velocity limit ([`brake_fraction_needed`]): a gentle brake of a joint that is
+    /// accelerating near its velocity limit would take too long to end the acceleration.
+    fn load_brake(&self, fraction: Real, input: &mut Input) {
+        for i in 0..self.dofs {
+            let l = &self.limits;
+            let vmax = l.velocity_max_rad_s[i] * (1.0 - LIMIT_SHRINK);
+            let (v, a) = (self.state.qd[i], self.state.qdd[i]);
+            let f = fraction.max(brake_fraction_needed(v, a, vmax, l.jerk_max_rad_s3[i])).min(1.0);
+            input.max_velocity[i] = l.velocity_max_rad_s[i];
+            input.max_acceleration[i] = f * l.acceleration_max_rad_s2[i];
+            input.max_jerk[i] = f * l.jerk_max_rad_s3[i];
+            input.current_position[i] = self.state.q[i];
+            input.current_velocity[i] = v;
+            input.current_acceleration[i] = a;
+            input.target_velocity[i] = 0.0;
+            input.target_acceleration[i] = 0.0;
         }
-        self.sample(self.cycle_s);
-        Ok(())
+        input.control_interface = ControlInterface::Velocity;
+        input.synchronization = Synchronization::None;
+        input.minimum_duration_s = None;
     }
 
     /// Start (or continue) the fastest stop within `fraction` of the acceleration and jerk
-    /// limits, and advance it one cycle. Starting a stronger brake (a larger fraction) while a
-    /// gentler one runs re-plans from the current state.
+    /// limits (raised per joint where the state needs it, see `load_brake`), and advance it one
+    /// cycle. Starting a stronger brake (a larger fraction) while a gentler one runs re-plans
+    /// from the current state.
     pub fn brake(&mut self, fraction: Real) -> Result<(), PlanError> {
         let replan = match self.mode {
             Plan::Braking(f) => fraction > f + 1e-12,
             Plan::Tracking => true,
         };
         if replan {
-            self.set_limits(fraction);
-            self.load_current();
-            self.input.control_interface = ControlInterface::Velocity;
-            self.input.synchronization = Synchronization::None;
-            self.input.minimum_duration_s = None;
-            for i in 0..self.dofs {
-                self.input.target_velocity[i] = 0.0;
-                self.input.target_acceleration[i] = 0.0;
-            }
+            let mut input = self.input;
+            self.load_brake(fraction, &mut input);
+            self.input = input;
             plan(&self.input, &mut self.trajectory)?;
             self.mode = Plan::Braking(fraction);
             self.elapsed_s = 0.0;
@@ -230,19 +353,7 @@ impl JointGuard {
         let mut fresh = Trajectory::new();
         let (trajectory, t) = if replan {
             let mut input = self.input;
-            for i in 0..self.dofs {
-                input.max_velocity[i] = self.limits.velocity_max_rad_s[i];
-                input.max_acceleration[i] = fraction * self.limits.acceleration_max_rad_s2[i];
-                input.max_jerk[i] = fraction * self.limits.jerk_max_rad_s3[i];
-                input.current_position[i] = self.state.q[i];
-                input.current_velocity[i] = self.state.qd[i];
-                input.current_acceleration[i] = self.state.qdd[i];
-                input.target_velocity[i] = 0.0;
-                input.target_acceleration[i] = 0.0;
-            }
-            input.control_interface = ControlInterface::Velocity;
-            input.synchronization = Synchronization::None;
-            input.minimum_duration_s = None;
+            self.load_brake(fraction, &mut input);
             plan(&input, &mut fresh)?;
             (&fresh, dt_s)
         } else {
