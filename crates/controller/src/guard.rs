@@ -106,7 +106,6 @@ impl JointGuard {
         let mut joint_input = Input::new(1);
         joint_input.synchronization = Synchronization::Time;
         joint_input.cycle_s = cycle_s;
-        joint_input.minimum_duration_s = Some(cycle_s);
         Self {
             dofs,
             cycle_s,
@@ -190,36 +189,97 @@ impl JointGuard {
         }
     }
 
+    /// The position margins of joint `i` (the reference is held inside them).
+    fn margins(&self, i: usize) -> (Real, Real) {
+        let l = &self.limits;
+        (l.position_min_rad[i] + self.margin_rad, l.position_max_rad[i] - self.margin_rad)
+    }
+
+    /// Plan joint `i` alone from `from` at the full limits into `joint_trajectory`: toward
+    /// `target` (position, velocity, acceleration) through `interface`, or with `target` `None`
+    /// the fastest stop.
+    fn plan_joint(
+        &mut self,
+        i: usize,
+        from: &JointState,
+        interface: ControlInterface,
+        target: Option<(Real, Real, Real)>,
+    ) -> Result<(), PlanError> {
+        let l = &self.limits;
+        let own = &mut self.joint_input;
+        own.max_velocity[0] = l.velocity_max_rad_s[i];
+        own.max_acceleration[0] = l.acceleration_max_rad_s2[i];
+        own.max_jerk[0] = l.jerk_max_rad_s3[i];
+        own.current_position[0] = from.q[i];
+        own.current_velocity[0] = from.qd[i];
+        own.current_acceleration[0] = from.qdd[i];
+        let (p, v, a) = target.unwrap_or((from.q[i], 0.0, 0.0));
+        own.control_interface = if target.is_some() { interface } else { ControlInterface::Velocity };
+        own.minimum_duration_s = target.map(|_| self.cycle_s);
+        own.target_position[0] = p;
+        own.target_velocity[0] = v;
+        own.target_acceleration[0] = a;
+        plan(own, &mut self.joint_trajectory)
+    }
+
+    /// Joint `i`'s state `t_s` into `joint_trajectory` (a stop: at rest past its end).
+    fn sample_joint(&mut self, i: usize, t_s: Real, stop: bool) {
+        let profile = self.joint_trajectory.profile(0);
+        let (p, v, a, _) = profile.at(t_s);
+        let ended = stop && t_s >= profile.duration();
+        self.state.q[i] = p;
+        self.state.qd[i] = if ended { 0.0 } else { v };
+        self.state.qdd[i] = if ended { 0.0 } else { a };
+    }
+
+    /// Whether joint `i`'s fastest stop from `state` ends inside its position margins. A cheap
+    /// bound first (the speed never exceeds `|v| + a^2 / 2j` on the way, for at most the time
+    /// to end the acceleration, decelerate and ramp), the stop itself only near a margin.
+    fn stops_inside(&mut self, i: usize, state: &JointState) -> Result<bool, PlanError> {
+        let l = &self.limits;
+        let (v, a, q) = (state.qd[i], state.qdd[i], state.q[i]);
+        let (amax, jmax) = (l.acceleration_max_rad_s2[i], l.jerk_max_rad_s3[i]);
+        let speed = v.abs() + a * a / (2.0 * jmax);
+        let reach = speed * (a.abs() / jmax + speed / amax + 2.0 * amax / jmax);
+        let (lo, hi) = self.margins(i);
+        if q - reach >= lo && q + reach <= hi {
+            return Ok(true);
+        }
+        self.plan_joint(i, state, ControlInterface::Velocity, None)?;
+        let profile = self.joint_trajectory.profile(0);
+        let end = profile.at(profile.duration()).0;
+        Ok(end >= lo - 1e-9 && end <= hi + 1e-9)
+    }
+
     /// Plan and take one cycle of the tracking problem loaded in `self.input` (limits, current
     /// state, targets, interface). Joints whose synchronized sample is not recoverable (or all,
     /// when the synchronized plan fails) take one cycle of their own time-optimal profile to
-    /// the same target instead, which stays recoverable (module documentation).
+    /// the same target instead, which stays recoverable (module documentation). A joint whose
+    /// fastest stop from the new state would end past a position margin takes one cycle of its
+    /// fastest stop from the commanded state instead: that stop ended inside (it was checked
+    /// the cycle before), so the commanded state can always stop inside the margins.
     fn step_tracking(&mut self) -> Result<(), PlanError> {
         let start = self.state;
         let synchronized = plan(&self.input, &mut self.trajectory).is_ok();
         if synchronized {
             self.sample(self.cycle_s);
         }
+        let interface = self.input.control_interface;
         for i in 0..self.dofs {
-            if synchronized && self.joint_recoverable(&self.state, i) {
-                continue;
+            if !synchronized || !self.joint_recoverable(&self.state, i) {
+                let target = (
+                    self.input.target_position[i],
+                    self.input.target_velocity[i],
+                    self.input.target_acceleration[i],
+                );
+                self.plan_joint(i, &start, interface, Some(target))?;
+                self.sample_joint(i, self.cycle_s, false);
             }
-            let own = &mut self.joint_input;
-            own.control_interface = self.input.control_interface;
-            own.max_velocity[0] = self.input.max_velocity[i];
-            own.max_acceleration[0] = self.input.max_acceleration[i];
-            own.max_jerk[0] = self.input.max_jerk[i];
-            own.current_position[0] = start.q[i];
-            own.current_velocity[0] = start.qd[i];
-            own.current_acceleration[0] = start.qdd[i];
-            own.target_position[0] = self.input.target_position[i];
-            own.target_velocity[0] = self.input.target_velocity[i];
-            own.target_acceleration[0] = self.input.target_acceleration[i];
-            plan(own, &mut self.joint_trajectory)?;
-            let (p, v, a, _) = self.joint_trajectory.profile(0).at(self.cycle_s);
-            self.state.q[i] = p;
-            self.state.qd[i] = v;
-            self.state.qdd[i] = a;
+            let next = self.state;
+            if !self.stops_inside(i, &next)? {
+                self.plan_joint(i, &start, interface, None)?;
+                self.sample_joint(i, self.cycle_s, true);
+            }
         }
         Ok(())
     }
@@ -313,6 +373,31 @@ impl JointGuard {
         input.minimum_duration_s = None;
     }
 
+    /// Plan the brake at `fraction` (see `load_brake`) into `out`. A joint whose gentler stop
+    /// would end past a position margin stops at the full limits instead (which ends inside:
+    /// tracking keeps that true).
+    fn plan_brake(&self, fraction: Real, input: &mut Input, out: &mut Trajectory) -> Result<(), PlanError> {
+        self.load_brake(fraction, input);
+        plan(input, out)?;
+        let mut again = false;
+        for i in 0..self.dofs {
+            let l = &self.limits;
+            let profile = out.profile(i);
+            let end = profile.at(profile.duration()).0;
+            let (lo, hi) = self.margins(i);
+            let full = input.max_jerk[i] >= l.jerk_max_rad_s3[i];
+            if !full && (end < lo || end > hi) {
+                input.max_acceleration[i] = l.acceleration_max_rad_s2[i];
+                input.max_jerk[i] = l.jerk_max_rad_s3[i];
+                again = true;
+            }
+        }
+        if again {
+            plan(input, out)?;
+        }
+        Ok(())
+    }
+
     /// Start (or continue) the fastest stop within `fraction` of the acceleration and jerk
     /// limits (raised per joint where the state needs it, see `load_brake`), and advance it one
     /// cycle. Starting a stronger brake (a larger fraction) while a gentler one runs re-plans
@@ -324,9 +409,10 @@ impl JointGuard {
         };
         if replan {
             let mut input = self.input;
-            self.load_brake(fraction, &mut input);
+            let mut trajectory = Trajectory::new();
+            self.plan_brake(fraction, &mut input, &mut trajectory)?;
             self.input = input;
-            plan(&self.input, &mut self.trajectory)?;
+            self.trajectory = trajectory;
             self.mode = Plan::Braking(fraction);
             self.elapsed_s = 0.0;
         }
@@ -353,8 +439,7 @@ impl JointGuard {
         let mut fresh = Trajectory::new();
         let (trajectory, t) = if replan {
             let mut input = self.input;
-            self.load_brake(fraction, &mut input);
-            plan(&input, &mut fresh)?;
+            self.plan_brake(fraction, &mut input, &mut fresh)?;
             (&fresh, dt_s)
         } else {
             (&self.trajectory, self.elapsed_s + dt_s)

@@ -127,10 +127,41 @@ impl Run {
     }
 }
 
+/// How far (relative) a command may pass a limit in the tests: round-off only (the guard keeps
+/// its targets 1e-6 inside, the OTG holds the limits to 1e-12).
+pub const LIMIT_TOLERANCE: Real = 1e-9;
+
+/// The first way in which one joint's command (`qd`, `qdd` after `qdd_prev` one cycle earlier,
+/// `None` for the first command) passes the velocity, acceleration or jerk limit (jerk as the
+/// acceleration difference over the cycle), with [`LIMIT_TOLERANCE`].
+pub fn joint_limit_excess(
+    limits: &JointLimitSet,
+    i: usize,
+    qd: Real,
+    qdd: Real,
+    qdd_prev: Option<Real>,
+    cycle_s: Real,
+) -> Option<String> {
+    let over = |value: Real, limit: Real| !(value.abs() <= limit * (1.0 + LIMIT_TOLERANCE));
+    if over(qd, limits.velocity_max_rad_s[i]) {
+        return Some(format!("joint {i}: velocity {qd} over {}", limits.velocity_max_rad_s[i]));
+    }
+    if over(qdd, limits.acceleration_max_rad_s2[i]) {
+        return Some(format!("joint {i}: acceleration {qdd} over {}", limits.acceleration_max_rad_s2[i]));
+    }
+    if let Some(prev) = qdd_prev {
+        let jerk = (qdd - prev) / cycle_s;
+        if over(jerk, limits.jerk_max_rad_s3[i]) {
+            return Some(format!("joint {i}: jerk {jerk} over {}", limits.jerk_max_rad_s3[i]));
+        }
+    }
+    None
+}
+
 /// Every command keeps the position, velocity, acceleration and jerk limits (jerk from the
 /// acceleration difference between cycles), and p, v, a are consistent between cycles.
 pub fn assert_limits(trace: &[Row], limits: &JointLimitSet) {
-    let slack = 1e-6;
+    let slack = LIMIT_TOLERANCE;
     for (k, row) in trace.iter().enumerate() {
         for i in 0..7 {
             assert!(
@@ -139,26 +170,12 @@ pub fn assert_limits(trace: &[Row], limits: &JointLimitSet) {
                 "cycle {k} joint {i}: position {}",
                 row.q[i]
             );
-            assert!(
-                row.qd[i].abs() <= limits.velocity_max_rad_s[i] * (1.0 + slack),
-                "cycle {k} joint {i}: velocity {} over {}",
-                row.qd[i],
-                limits.velocity_max_rad_s[i]
-            );
-            assert!(
-                row.qdd[i].abs() <= limits.acceleration_max_rad_s2[i] * (1.0 + slack),
-                "cycle {k} joint {i}: acceleration {} over {}",
-                row.qdd[i],
-                limits.acceleration_max_rad_s2[i]
-            );
+            let prev = (k > 0).then(|| trace[k - 1].qdd[i]);
+            if let Some(excess) = joint_limit_excess(limits, i, row.qd[i], row.qdd[i], prev, CYCLE_S) {
+                panic!("cycle {k} at {} s ({:?}, {:?}): {excess}", row.t_s, row.state, row.mode);
+            }
             if k > 0 {
                 let prev = &trace[k - 1];
-                let jerk = (row.qdd[i] - prev.qdd[i]) / CYCLE_S;
-                assert!(
-                    jerk.abs() <= limits.jerk_max_rad_s3[i] * (1.0 + slack),
-                    "cycle {k} joint {i}: jerk {jerk} over {}",
-                    limits.jerk_max_rad_s3[i]
-                );
                 // Velocity is the integral of acceleration: |dv| <= amax * T.
                 assert!(
                     (row.qd[i] - prev.qd[i]).abs()
