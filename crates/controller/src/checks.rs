@@ -35,8 +35,17 @@ impl Controller {
             return Some(Status::FaultNonFinite);
         }
         let Some(last) = self.last_t_s else {
-            // First cycle: the arm is wherever it is; command it to stay there.
-            self.guard.reset_to(&JointState::at_rest(obs.q_rad));
+            // First cycle: the arm is wherever it is; command it to stay there. After a reset
+            // while the commanded motion has not ended (and the arm follows it), that motion
+            // continues instead and the idle brake ends it: a jump to rest would pass every
+            // acceleration and jerk limit.
+            let following = (0..n).all(|i| {
+                (obs.q_rad[i] - self.guard.state().q[i]).abs()
+                    <= self.config.thresholds.following_error_max_rad
+            });
+            if self.guard.at_rest() || !following {
+                self.guard.reset_to(&JointState::at_rest(obs.q_rad));
+            }
             self.last_t_s = Some(obs.t_s);
             self.state_since_s = obs.t_s;
             self.primitive_started_s = obs.t_s;

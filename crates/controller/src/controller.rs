@@ -282,7 +282,9 @@ impl Controller {
     }
 
     /// Clear a latched fault or stop, outside the cycle: the next cycle restarts from the
-    /// measured state, in `Idle`, with no task.
+    /// measured state, in `Idle`, with no task (at rest, or, while the commanded motion has not
+    /// ended and the arm follows it, continuing that motion into the idle brake, so that the
+    /// command keeps the acceleration and jerk limits through the reset).
     pub fn reset(&mut self) {
         let t = self.last_t_s.unwrap_or(0.0);
         self.log.push(t, EventKind::Reset, 0);

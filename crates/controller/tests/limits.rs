@@ -36,16 +36,15 @@ impl Checker {
 
     fn check(&mut self, state: &JointState, what: &str) {
         for i in 0..7 {
-            if let Some(excess) = joint_limit_excess(
+            let excess = joint_limit_excess(
                 &self.limits,
                 i,
                 state.qd[i],
                 state.qdd[i],
                 Some(self.qdd_prev[i]),
                 CYCLE_S,
-            ) {
-                panic!("{what}, cycle {}: {excess}", self.cycles);
-            }
+            );
+            assert!(excess.is_none(), "{what}, cycle {}: {excess:?}", self.cycles);
         }
         self.qdd_prev.copy_from_slice(&state.qdd[..7]);
         self.cycles += 1;
@@ -299,7 +298,7 @@ fn target_tracking_with_suspend_resume_stop_and_plan_home_keeps_the_limits() {
             let k = run.k;
             // From 6.5 s the object is no longer seen (the adapter's "braking" before the way
             // home): the controller suspends with the target lost and brakes gently.
-            let vision = if k % 4 == 0 && t < 6.5 {
+            let vision = if k.is_multiple_of(4) && t < 6.5 {
                 vec![VisionMeasurement { t_s: t - 0.04, object_in_base_m: runaway_target(t - 0.04, side) }]
             } else {
                 Vec::new()

@@ -142,7 +142,7 @@ pub fn joint_limit_excess(
     qdd_prev: Option<Real>,
     cycle_s: Real,
 ) -> Option<String> {
-    let over = |value: Real, limit: Real| !(value.abs() <= limit * (1.0 + LIMIT_TOLERANCE));
+    let over = |value: Real, limit: Real| value.is_nan() || value.abs() > limit * (1.0 + LIMIT_TOLERANCE);
     if over(qd, limits.velocity_max_rad_s[i]) {
         return Some(format!("joint {i}: velocity {qd} over {}", limits.velocity_max_rad_s[i]));
     }
@@ -171,9 +171,14 @@ pub fn assert_limits(trace: &[Row], limits: &JointLimitSet) {
                 row.q[i]
             );
             let prev = (k > 0).then(|| trace[k - 1].qdd[i]);
-            if let Some(excess) = joint_limit_excess(limits, i, row.qd[i], row.qdd[i], prev, CYCLE_S) {
-                panic!("cycle {k} at {} s ({:?}, {:?}): {excess}", row.t_s, row.state, row.mode);
-            }
+            let excess = joint_limit_excess(limits, i, row.qd[i], row.qdd[i], prev, CYCLE_S);
+            assert!(
+                excess.is_none(),
+                "cycle {k} at {} s ({:?}, {:?}): {excess:?}",
+                row.t_s,
+                row.state,
+                row.mode
+            );
             if k > 0 {
                 let prev = &trace[k - 1];
                 // Velocity is the integral of acceleration: |dv| <= amax * T.
