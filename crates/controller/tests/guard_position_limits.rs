@@ -1,11 +1,17 @@
 //! The joint guard keeps the position limits whatever velocity references the Cartesian modes
-//! send: a joint driven toward its limit at full speed never gets a command past the limit, and
-//! every command keeps v, a and jerk within theirs.
+//! send: a joint driven toward its limit at full speed, or by references that jump at random
+//! near the limits, never gets a command past the limit, and every command keeps v, a and jerk
+//! within theirs.
 
 mod common;
 
 use common::*;
 use lissom_controller::*;
+use lissom_test_support::Rng;
+
+fn trials() -> usize {
+    std::env::var("LISSOM_GUARD_TRIALS").ok().and_then(|s| s.parse().ok()).unwrap_or(40)
+}
 
 /// Drive `guard` with `reference(k)` for `cycles` cycles; the trace of its commands.
 fn drive(guard: &mut JointGuard, cycles: usize, mut reference: impl FnMut(usize) -> [Real; 7]) -> Vec<Row> {
@@ -58,5 +64,40 @@ fn full_speed_toward_a_limit_stops_inside_it() {
             let last = trace.last().expect("row");
             assert!(last.qd[joint].abs() < 1e-9, "joint {joint} at rest at the end");
         }
+    }
+}
+
+#[test]
+fn random_velocity_references_near_the_limits_keep_every_limit() {
+    let limits = config().joint_limits;
+    let mut rng = Rng::new(0x5afe_11);
+    for _ in 0..trials() {
+        let mut q = [0.0; 7];
+        for i in 0..7 {
+            // Anywhere within 0.3 rad of a limit.
+            let near_low = rng.uniform(0.0, 1.0) < 0.5;
+            q[i] = if near_low {
+                limits.position_min_rad[i] + rng.uniform(0.0, 0.3)
+            } else {
+                limits.position_max_rad[i] - rng.uniform(0.0, 0.3)
+            };
+        }
+        let mut guard = JointGuard::new(&limits, CYCLE_S, 0.05, &q);
+        // References that jump every few cycles between +-vmax and random values.
+        let mut current = [0.0; 7];
+        let trace = drive(&mut guard, 300, |k| {
+            if k % 7 == 0 {
+                for i in 0..7 {
+                    let vmax = limits.velocity_max_rad_s[i];
+                    current[i] = if rng.uniform(0.0, 1.0) < 0.5 {
+                        vmax.copysign(rng.uniform(-1.0, 1.0))
+                    } else {
+                        rng.uniform(-vmax, vmax)
+                    };
+                }
+            }
+            current
+        });
+        assert_limits(&trace, &limits);
     }
 }
