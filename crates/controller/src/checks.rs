@@ -4,6 +4,7 @@ use lissom_math::{all_finite, Real};
 
 use crate::controller::Controller;
 use crate::events::EventKind;
+use crate::io::{Human, MAX_BODY_CAPSULES};
 use crate::io::{Observation, Status, Vec3};
 use crate::trajectory::JointState;
 
@@ -75,9 +76,43 @@ impl Controller {
             let _ = self.tracker.update(m.t_s, &m.object_in_base_m);
         }
         if let Some(human) = obs.human {
-            if self.maps.refresh(human) {
-                self.monitor.set_human(human);
+            self.maps.refresh(human);
+            // Every newer capture reaches the monitor (the separation ages from its capture
+            // time); the cost maps keep their own refresh rate.
+            if self.person.is_none_or(|p| human.t_s > p.t_s) {
+                self.observe_person(human);
             }
         }
+    }
+}
+
+impl Controller {
+    /// A newer person observation: into the clearance monitor, and differenced with the one
+    /// before (at least `speed_min_interval_s` older) for each capsule's speed: the larger
+    /// displacement of its two ends over the interval (a bound of the speed of every point of
+    /// the capsule while it moves rigidly).
+    fn observe_person(&mut self, human: &Human) {
+        let n = human.body().len();
+        let min_interval_s = self.config.separation.speed_min_interval_s;
+        match self.person_before {
+            Some((t_before, ref before, n_before)) if human.t_s - t_before >= min_interval_s => {
+                let dt = human.t_s - t_before;
+                for i in 0..MAX_BODY_CAPSULES {
+                    self.person_speed_m_s[i] = if i < n && n == n_before {
+                        let c = &human.capsules[i];
+                        let a = (c.a_in_base_m - before[i].a_in_base_m).norm();
+                        let b = (c.b_in_base_m - before[i].b_in_base_m).norm();
+                        a.max(b) / dt
+                    } else {
+                        0.0
+                    };
+                }
+                self.person_before = Some((human.t_s, human.capsules, n));
+            }
+            Some(_) => {}
+            None => self.person_before = Some((human.t_s, human.capsules, n)),
+        }
+        self.person = Some(*human);
+        self.monitor.set_human(human);
     }
 }

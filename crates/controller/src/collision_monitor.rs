@@ -11,16 +11,21 @@
 //! room for them at construction, so replacing the person never allocates.
 
 use lissom_collision::{
-    distance_arm_obstacles, sweep_arm_path, Arm, CollisionError, Obstacle, Pose, PosedArm, Scene,
-    SweepConfig, SweepReport, WorldCapsule, MAX_BISECTIONS,
+    distance_arm_obstacles, sweep_arm_path, sweep_arm_trajectory, Arm, CollisionError, Obstacle, Pose,
+    PosedArm, Scene, SweepConfig, SweepReport, WorldCapsule, MAX_BISECTIONS,
 };
-use lissom_kinematics::RobotModel;
+use lissom_kinematics::{Capsule, Link, RobotModel};
 use lissom_math::Real;
 use nalgebra::Point3;
 
 use crate::config::MAX_JOINTS;
 use crate::io::{Human, MAX_BODY_CAPSULES};
-use crate::monitor::ClearanceMonitor;
+use crate::monitor::{CapsuleGrowth, ClearanceMonitor};
+
+/// How many of the model's last links are the gripper by default: the LWR-IV's last link
+/// (the flange, which carries the tool's capsules) and the wrist link before it, which the
+/// gripper's approach to the object brings within centimetres of the offering hand.
+pub const DEFAULT_GRIPPER_LINKS: usize = 2;
 
 /// Clearance of the arm from the person and the static obstacles, computed by lissom-collision.
 ///
@@ -31,7 +36,15 @@ use crate::monitor::ClearanceMonitor;
 #[derive(Debug, Clone)]
 pub struct CollisionClearance {
     arm: Arm,
+    /// The arm's links other than the gripper, and the gripper's (for the hand-over rule).
+    arm_links: Arm,
+    arm_gripper: Arm,
+    gripper_links: usize,
     scene: Scene,
+    /// The static obstacles and the person's capsules grown for `arm_links` / `arm_gripper`
+    /// (rebuilt every separation check, within the capacity reserved in `new`).
+    grown_links: Scene,
+    grown_gripper: Scene,
     n_static: usize,
     /// A body capsule could not be converted (negative radius, non-finite end): every query
     /// then reports contact, since where the person is is not known.
@@ -52,6 +65,40 @@ pub struct CollisionClearance {
     pub margin_refinements: u32,
     /// How many times the sweep may halve an interval (0 ..= [`MAX_BISECTIONS`]).
     pub max_bisections: u32,
+    /// Sampling step of the separation check's swept motion [s] (the travel bound covers the
+    /// motion between samples).
+    pub separation_step_s: Real,
+}
+
+/// `model` with the capsules of links `keep` only, and the `tool` capsules (flange frame)
+/// added to the last link when it is kept.
+fn model_with_capsules(
+    model: &RobotModel,
+    keep: std::ops::Range<usize>,
+    tool_in_flange: &[Capsule],
+) -> Result<RobotModel, CollisionError> {
+    let last = model.links().len().saturating_sub(1);
+    let last_from_flange = *model.last_link_from_flange();
+    let links: Vec<Link> = model
+        .links()
+        .iter()
+        .enumerate()
+        .map(|(i, link)| {
+            let mut link = link.clone();
+            if !keep.contains(&i) {
+                link.capsules.clear();
+            } else if i == last {
+                link.capsules.extend(tool_in_flange.iter().map(|c| Capsule {
+                    a_in_link: last_from_flange * c.a_in_link,
+                    b_in_link: last_from_flange * c.b_in_link,
+                    radius_m: c.radius_m,
+                }));
+            }
+            link
+        })
+        .collect();
+    RobotModel::new(model.name(), links, model.joints().to_vec(), last_from_flange)
+        .map_err(|_| CollisionError::OutOfRange { field: "tool_in_flange", value: Real::NAN, rule: "finite" })
 }
 
 impl CollisionClearance {
@@ -62,12 +109,41 @@ impl CollisionClearance {
     /// # Errors
     /// [`CollisionError`] from [`Arm::new`] (too many link capsules for lissom-collision).
     pub fn new(model: &RobotModel, obstacles_in_base: &[Obstacle]) -> Result<Self, CollisionError> {
-        let arm = Arm::new(model.clone(), Pose::identity())?;
-        let mut obstacles = Vec::with_capacity(obstacles_in_base.len() + MAX_BODY_CAPSULES);
-        obstacles.extend_from_slice(obstacles_in_base);
+        Self::with_tool(model, obstacles_in_base, &[], DEFAULT_GRIPPER_LINKS)
+    }
+
+    /// As [`CollisionClearance::new`], with `tool_in_flange` (capsules in the flange frame: a
+    /// gripper the model does not have) added to the last link, and the last `gripper_links`
+    /// links (with the tool) counted as the gripper for the hand-over rule of
+    /// [`CapsuleGrowth::gripper_m`].
+    ///
+    /// # Errors
+    /// [`CollisionError`] from [`Arm::new`] (too many link capsules for lissom-collision).
+    pub fn with_tool(
+        model: &RobotModel,
+        obstacles_in_base: &[Obstacle],
+        tool_in_flange: &[Capsule],
+        gripper_links: usize,
+    ) -> Result<Self, CollisionError> {
+        let links = model.links().len();
+        let split = links.saturating_sub(gripper_links);
+        let arm = Arm::new(model_with_capsules(model, 0..links, tool_in_flange)?, Pose::identity())?;
+        let arm_links = Arm::new(model_with_capsules(model, 0..split, tool_in_flange)?, Pose::identity())?;
+        let arm_gripper =
+            Arm::new(model_with_capsules(model, split..links, tool_in_flange)?, Pose::identity())?;
+        let room = || {
+            let mut obstacles = Vec::with_capacity(obstacles_in_base.len() + MAX_BODY_CAPSULES);
+            obstacles.extend_from_slice(obstacles_in_base);
+            obstacles
+        };
         Ok(Self {
             arm,
-            scene: Scene::new(obstacles),
+            arm_links,
+            arm_gripper,
+            gripper_links: gripper_links.min(links),
+            scene: Scene::new(room()),
+            grown_links: Scene::new(room()),
+            grown_gripper: Scene::new(room()),
             n_static: obstacles_in_base.len(),
             human_invalid: false,
             posed: PosedArm::new(),
@@ -76,7 +152,13 @@ impl CollisionClearance {
             stop_margin_m: 0.05,
             margin_refinements: 2,
             max_bisections: 6,
+            separation_step_s: 0.05,
         })
+    }
+
+    /// How many of the model's last links (with the tool) are the gripper.
+    pub fn gripper_links(&self) -> usize {
+        self.gripper_links
     }
 
     /// The collision arm (for example to read its capsules).
@@ -186,5 +268,54 @@ impl ClearanceMonitor for CollisionClearance {
             }
         }
         best
+    }
+
+    /// The swept check of `motion` (`sweep_arm_trajectory`, proven between samples by the
+    /// travel bound) against the person's capsules grown per link group, and the static
+    /// obstacles as they are.
+    fn separation_slack_m(
+        &mut self,
+        _model: &RobotModel,
+        motion: &mut dyn FnMut(Real, &mut [Real]),
+        horizon_s: Real,
+        growth: &CapsuleGrowth,
+    ) -> Real {
+        if self.human_invalid {
+            return Real::NEG_INFINITY;
+        }
+        if self.scene.obstacles.is_empty() {
+            return Real::INFINITY;
+        }
+        let n_static = self.n_static;
+        for (grown, add) in
+            [(&mut self.grown_links, &growth.links_m), (&mut self.grown_gripper, &growth.gripper_m)]
+        {
+            grown.obstacles.truncate(n_static);
+            for (k, obstacle) in self.scene.obstacles[n_static..].iter().enumerate() {
+                if let Obstacle::Capsule(c) = obstacle {
+                    let radius_m = c.radius_m() + add.get(k).copied().unwrap_or(0.0).max(0.0);
+                    match WorldCapsule::new(c.a_in_world(), c.b_in_world(), radius_m) {
+                        // Within the capacity reserved in `with_tool`: no allocation.
+                        Ok(capsule) => grown.obstacles.push(Obstacle::Capsule(capsule)),
+                        Err(_) => return Real::NEG_INFINITY,
+                    }
+                }
+            }
+        }
+        let mut config = SweepConfig::with_margin(0.0);
+        config.max_bisections = self.max_bisections.min(MAX_BISECTIONS);
+        let step_s = self.separation_step_s.max(1e-3);
+        let horizon_s = horizon_s.max(0.0);
+        let mut slack = Real::INFINITY;
+        for (arm, scene) in [(&self.arm_links, &self.grown_links), (&self.arm_gripper, &self.grown_gripper)] {
+            if arm.capsule_count() == 0 {
+                continue;
+            }
+            match sweep_arm_trajectory(arm, scene, |t, q| motion(t, q), 0.0, horizon_s, step_s, &config) {
+                Ok(report) => slack = slack.min(report.min_slack_m),
+                Err(_) => return Real::NEG_INFINITY,
+            }
+        }
+        slack
     }
 }

@@ -67,10 +67,15 @@ pub struct CartesianLimits {
 pub struct Thresholds {
     /// External torque per joint above which the arm stops (collision detected) [N m].
     pub external_torque_n_m: [Real; MAX_JOINTS],
-    /// Predicted clearance (arm to human or obstacle) below which the arm stops [m].
+    /// Speed and separation monitoring's constant term `C + Z_d + Z_r` (ISO/TS 15066): the
+    /// separation from every person capsule kept even when nothing moves (intrusion distance
+    /// plus the position uncertainties of the person and the arm) [m]. The arm stops when its
+    /// motion until it could be stopped comes closer than the protective separation distance
+    /// (see [`SeparationConfig`]).
     pub stop_clearance_m: Real,
-    /// Clearance below which the time law slows down, linearly to `min_speed_factor` at
-    /// `stop_clearance_m` [m].
+    /// Separation slack (distance beyond the protective separation distance) below which the
+    /// time law slows down, linearly to `min_speed_factor` at no slack [m]. Slowing shortens
+    /// the stop, which shrinks the distance needed.
     pub slow_clearance_m: Real,
     /// Smallest speed factor of a slow-down (suspend goes to 0, slow-down does not).
     pub min_speed_factor: Real,
@@ -109,6 +114,48 @@ pub struct Timeouts {
     pub settle_timeout_s: Real,
 }
 
+/// Speed and separation monitoring (ISO/TS 15066): the protective separation distance from
+/// each person capsule is `v_h * (age + reaction_s + cycle_s + t_stop) + C`, where `v_h` is the
+/// capsule's speed (measured by differencing successive person observations, never below its
+/// standard approach speed), `age` the observation's age (the cycle's time minus the
+/// [`crate::Human`]'s capture time: vision latency and any dropout), `t_stop` the duration of the
+/// guard's fastest brake from the commanded state one cycle ahead, and `C` is
+/// [`Thresholds::stop_clearance_m`]. The arm's swept volume over that cycle and brake must stay
+/// that far from every capsule.
+///
+/// The hand-over exception: the gripper (the monitor's last links, see
+/// [`crate::CollisionClearance::gripper_links`]) must reach the object in the offering hand, so
+/// a 2 m/s rule on that hand would forbid the exchange. The offered hand's approach is
+/// consented and slow (ISO/TS 15066 treats such contact-possible hand-over as power and force
+/// limiting), so while the tool moves at most `handover_speed_m_s` the gripper keeps only
+/// `handover_clearance_m` from the capsules of kind [`crate::CapsuleKind::Offering`]; every
+/// other link keeps the full separation from them, and within `handover_zone_m` of them the
+/// controller caps the tool's speed to `handover_speed_m_s`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SeparationConfig {
+    /// Standard approach speed of a hand or arm close in (ISO 13855: 2.0 m/s for separations
+    /// up to 0.5 m) [m/s], for [`crate::CapsuleKind::Limb`] and `Offering` capsules.
+    pub limb_speed_m_s: Real,
+    /// Standard approach speed of the body (ISO 13855: 1.6 m/s) [m/s], for
+    /// [`crate::CapsuleKind::Body`] capsules.
+    pub body_speed_m_s: Real,
+    /// Reaction time beyond the observation's age and one cycle: the lag of the person's
+    /// estimate (the capsules are used as observed, so only the speed, from two observations,
+    /// lags) and the servo's delay [s].
+    pub reaction_s: Real,
+    /// Tool speed at or below which the gripper may approach the offering hand [m/s]
+    /// (0.25: ISO 10218-2's reduced speed).
+    pub handover_speed_m_s: Real,
+    /// Clearance the gripper keeps from the offering hand and forearm in the hand-over [m].
+    pub handover_clearance_m: Real,
+    /// Within this distance of the offering capsules (from the flange origin to their surface)
+    /// the tool's speed is capped to `handover_speed_m_s` [m].
+    pub handover_zone_m: Real,
+    /// Two person observations closer in time than this are not differenced for a speed (the
+    /// quotient would be noise) [s].
+    pub speed_min_interval_s: Real,
+}
+
 /// Limits of the speed factor `k = ds/dt` of the time law.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TimeLawLimits {
@@ -136,6 +183,8 @@ pub struct ControllerConfig {
     pub thresholds: Thresholds,
     /// Timeouts.
     pub timeouts: Timeouts,
+    /// Speed and separation monitoring.
+    pub separation: SeparationConfig,
     /// Speed-factor limits.
     pub time_law: TimeLawLimits,
     /// Cost maps.
@@ -153,8 +202,11 @@ pub struct ControllerConfig {
 impl ControllerConfig {
     /// A configuration for `model` at `cycle_s` with the defaults documented on each field's
     /// value here: Cartesian 0.4 m/s, 1 m/s^2, 5 m/s^3 (per axis; gentle next to people, and
-    /// well inside what the LWR-IV's derived joint limits can follow at 0.6 m lever arm); stop below 5 cm predicted clearance,
-    /// slow down below 30 cm; torque threshold 15% of each joint's torque limit; target lost
+    /// well inside what the LWR-IV's derived joint limits can follow at 0.6 m lever arm); speed and
+    /// separation monitoring at 2.0 m/s for limbs and 1.6 m/s for the body (ISO 13855), 20 ms
+    /// reaction beyond the observation's age and one cycle, 5 cm constant separation, slowing
+    /// below 25 cm of slack; hand-over at 0.25 m/s within 30 cm of the offering hand, keeping
+    /// 1 cm from it; torque threshold 15% of each joint's torque limit; target lost
     /// after 0.3 s; MaxLoop after 5 s suspended or 30 s in one primitive; arrived within 1 mrad
     /// (about 1 mm at the tool of a 1 m arm), settling at most 2 s.
     pub fn new(model: &RobotModel, cycle_s: Real) -> Self {
@@ -178,7 +230,7 @@ impl ControllerConfig {
             thresholds: Thresholds {
                 external_torque_n_m: torque,
                 stop_clearance_m: 0.05,
-                slow_clearance_m: 0.30,
+                slow_clearance_m: 0.25,
                 min_speed_factor: 0.3,
                 reach_fraction: 0.95,
                 plan_start_tolerance_rad: 0.05,
@@ -192,6 +244,15 @@ impl ControllerConfig {
                 max_primitive_s: 30.0,
                 stop_recovery_s: 1.0,
                 settle_timeout_s: 2.0,
+            },
+            separation: SeparationConfig {
+                limb_speed_m_s: 2.0,
+                body_speed_m_s: 1.6,
+                reaction_s: 0.02,
+                handover_speed_m_s: 0.25,
+                handover_clearance_m: 0.01,
+                handover_zone_m: 0.30,
+                speed_min_interval_s: 0.02,
             },
             time_law: TimeLawLimits { rate_change_max_per_s: 2.0, rate_jerk_max_per_s2: 20.0 },
             costs: CostConfig::default_human(),
@@ -239,12 +300,22 @@ impl ControllerConfig {
         positive("cartesian.angular_velocity_max_rad_s", self.cartesian.angular_velocity_max_rad_s)?;
         let t = &self.thresholds;
         positive("thresholds.stop_clearance_m", t.stop_clearance_m)?;
-        if !(t.slow_clearance_m > t.stop_clearance_m) {
-            return Err(ConfigError::Range {
-                field: "thresholds.slow_clearance_m",
-                value: t.slow_clearance_m,
-            });
-        }
+        positive("thresholds.slow_clearance_m", t.slow_clearance_m)?;
+        let s = &self.separation;
+        positive("separation.limb_speed_m_s", s.limb_speed_m_s)?;
+        positive("separation.body_speed_m_s", s.body_speed_m_s)?;
+        positive("separation.handover_speed_m_s", s.handover_speed_m_s)?;
+        let non_negative = |field: &'static str, value: Real| {
+            if value.is_finite() && value >= 0.0 {
+                Ok(())
+            } else {
+                Err(ConfigError::Range { field, value })
+            }
+        };
+        non_negative("separation.reaction_s", s.reaction_s)?;
+        non_negative("separation.handover_clearance_m", s.handover_clearance_m)?;
+        non_negative("separation.handover_zone_m", s.handover_zone_m)?;
+        non_negative("separation.speed_min_interval_s", s.speed_min_interval_s)?;
         if !(t.min_speed_factor > 0.0 && t.min_speed_factor <= 1.0) {
             return Err(ConfigError::Range {
                 field: "thresholds.min_speed_factor",

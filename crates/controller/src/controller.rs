@@ -26,7 +26,7 @@ use crate::config::{ConfigError, ControllerConfig};
 use crate::costmap::CostMaps;
 use crate::events::{EventKind, EventLog, SuspendCause};
 use crate::guard::JointGuard;
-use crate::io::{Command, Observation, Status, Vec3};
+use crate::io::{BodyCapsule, Command, Human, Observation, Status, Vec3, MAX_BODY_CAPSULES};
 use crate::monitor::ClearanceMonitor;
 use crate::primitive::{ControlPrimitive, Mode, MAX_PRIMITIVES};
 use crate::segmentation::SegmentationConfig;
@@ -86,6 +86,19 @@ pub struct Controller {
     pub(crate) clearance_m: Real,
     pub(crate) cost_at_tool: Real,
     pub(crate) target_in_base_m: Option<Vec3>,
+    /// The person as last observed (its `t_s` is the capture time the separation ages from).
+    pub(crate) person: Option<Human>,
+    /// The observation the person's speeds were last differenced from (capture time, capsules,
+    /// count) and the speeds measured then, per capsule [m/s].
+    pub(crate) person_before: Option<(Real, [BodyCapsule; MAX_BODY_CAPSULES], usize)>,
+    pub(crate) person_speed_m_s: [Real; MAX_BODY_CAPSULES],
+    /// Speed and separation monitoring: this cycle's slack beyond the protective separation
+    /// distance [m], and the distance from the flange origin to the offering capsules [m].
+    pub(crate) separation_slack_m: Real,
+    pub(crate) offering_distance_m: Real,
+    /// The brake the separation check sweeps (planned every cycle, never run).
+    pub(crate) brake_input: Input,
+    pub(crate) brake_plan: Trajectory,
 }
 
 impl std::fmt::Debug for Controller {
@@ -134,6 +147,8 @@ impl Controller {
         };
         let mut cart_input = Input::new(3);
         cart_input.cycle_s = config.cycle_s;
+        let mut brake_input = Input::new(dofs.max(1));
+        brake_input.cycle_s = config.cycle_s;
         Ok(Self {
             jacobian: model.new_jacobian(),
             guard: JointGuard::new(&config.joint_limits, config.cycle_s, config.position_margin_rad, q0),
@@ -166,6 +181,13 @@ impl Controller {
             clearance_m: Real::INFINITY,
             cost_at_tool: 0.0,
             target_in_base_m: None,
+            person: None,
+            person_before: None,
+            person_speed_m_s: [0.0; MAX_BODY_CAPSULES],
+            separation_slack_m: Real::INFINITY,
+            offering_distance_m: Real::INFINITY,
+            brake_input,
+            brake_plan: Trajectory::new(),
             maps: CostMaps::new(config.costs),
             segmentation: SegmentationConfig::new(),
             monitor,
@@ -422,6 +444,7 @@ impl Controller {
         command.last_event = self.log.last();
         command.speed_factor = self.law.state().1;
         command.clearance_m = self.clearance_m;
+        command.separation_slack_m = self.separation_slack_m;
         command.cost_at_tool = self.cost_at_tool;
         command.replan_requested = self.replan_requested;
         command.target_in_base_m = self.target_in_base_m;

@@ -36,6 +36,22 @@ pub struct BodyCapsule {
     pub radius_m: Real,
 }
 
+/// What a body capsule is, for speed and separation monitoring: which standard approach speed
+/// it gets (ISO 13855) and whether the gripper may come close to it in a hand-over.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[repr(i32)]
+pub enum CapsuleKind {
+    /// A hand or arm that takes no part in the exchange (the default: the faster standard
+    /// speed, `SeparationConfig::limb_speed_m_s`).
+    #[default]
+    Limb = 0,
+    /// Torso, head, legs: `SeparationConfig::body_speed_m_s`.
+    Body = 1,
+    /// The hand and forearm holding the object: a limb for every link but the gripper, which
+    /// may approach it slowly in the hand-over (see `SeparationConfig::handover_speed_m_s`).
+    Offering = 2,
+}
+
 /// The human as perception reports it, in the base frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Human {
@@ -51,6 +67,8 @@ pub struct Human {
     pub capsules: [BodyCapsule; MAX_BODY_CAPSULES],
     /// Number of capsules used.
     pub n_capsules: usize,
+    /// What each capsule is (same index as `capsules`).
+    pub kinds: [CapsuleKind; MAX_BODY_CAPSULES],
     /// Whether the person attends to the task; `None` computes it from the gaze.
     pub looking: Option<bool>,
 }
@@ -66,18 +84,30 @@ impl Human {
             shoulder_in_base_m,
             capsules: [zero; MAX_BODY_CAPSULES],
             n_capsules: 0,
+            kinds: [CapsuleKind::Limb; MAX_BODY_CAPSULES],
             looking: None,
         }
     }
 
-    /// Adds a capsule; returns `false` when full.
+    /// Adds a capsule of kind [`CapsuleKind::Limb`]; returns `false` when full.
     pub fn push_capsule(&mut self, capsule: BodyCapsule) -> bool {
+        self.push_capsule_of(capsule, CapsuleKind::Limb)
+    }
+
+    /// Adds a capsule of `kind`; returns `false` when full.
+    pub fn push_capsule_of(&mut self, capsule: BodyCapsule, kind: CapsuleKind) -> bool {
         if self.n_capsules == MAX_BODY_CAPSULES {
             return false;
         }
         self.capsules[self.n_capsules] = capsule;
+        self.kinds[self.n_capsules] = kind;
         self.n_capsules += 1;
         true
+    }
+
+    /// The kinds of the capsules in use.
+    pub fn capsule_kinds(&self) -> &[CapsuleKind] {
+        &self.kinds[..self.n_capsules.min(MAX_BODY_CAPSULES)]
     }
 
     /// The capsules in use.
@@ -220,9 +250,13 @@ pub struct Command {
     pub last_event: Option<Event>,
     /// Speed factor of the time law, 0..=1.
     pub speed_factor: Real,
-    /// Smallest predicted clearance between arm and human this cycle [m] (infinite without a
-    /// human).
+    /// Smallest distance between the arm (commanded) and the human this cycle [m] (infinite
+    /// without a human).
     pub clearance_m: Real,
+    /// Speed and separation monitoring: the smallest distance from the arm's motion until it
+    /// could be stopped to the person's capsules, less the protective separation distance [m];
+    /// the arm stops below 0 (infinite without a human).
+    pub separation_slack_m: Real,
     /// The combined cost at the tool.
     pub cost_at_tool: Real,
     /// The controller asks the supervisor for a new plan.
@@ -246,6 +280,7 @@ impl Command {
             last_event: None,
             speed_factor: 0.0,
             clearance_m: Real::INFINITY,
+            separation_slack_m: Real::INFINITY,
             cost_at_tool: 0.0,
             replan_requested: false,
             target_in_base_m: None,

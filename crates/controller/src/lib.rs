@@ -41,18 +41,19 @@ mod trajectory;
 
 pub use collision_monitor::CollisionClearance;
 pub use config::{
-    CartesianLimits, ConfigError, ControllerConfig, JointLimitSet, Thresholds, TimeLawLimits, Timeouts,
-    MAX_JOINTS,
+    CartesianLimits, ConfigError, ControllerConfig, JointLimitSet, SeparationConfig, Thresholds,
+    TimeLawLimits, Timeouts, MAX_JOINTS,
 };
 pub use controller::Controller;
 pub use costmap::{CostConfig, CostKind, CostMaps, Costs};
 pub use events::{Event, EventKind, EventLog, ReplanCause, SuspendCause, EVENT_LOG_LEN};
 pub use guard::JointGuard;
 pub use io::{
-    BodyCapsule, Command, Human, Observation, PlanUpdate, Status, Vec3, VisionMeasurement, MAX_BODY_CAPSULES,
+    BodyCapsule, CapsuleKind, Command, Human, Observation, PlanUpdate, Status, Vec3, VisionMeasurement,
+    MAX_BODY_CAPSULES,
 };
 pub use lissom_math::Real;
-pub use monitor::{segment_distance, CapsuleClearance, ClearanceMonitor, Replanner};
+pub use monitor::{segment_distance, CapsuleClearance, CapsuleGrowth, ClearanceMonitor, Replanner};
 pub use primitive::{ControlPrimitive, CostMonitor, Mode, Segment, StopCondition, TaskFrame, MAX_PRIMITIVES};
 pub use segmentation::{segment_main_trajectory, Cuts, SegmentationConfig, SegmentationError};
 pub use supervisor::SupervisorState;

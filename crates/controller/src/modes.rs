@@ -81,24 +81,62 @@ impl Controller {
         matches!(self.active_primitive().map(|i| self.primitives[i].segment), Some(Segment::Joint { .. }))
     }
 
-    /// Slow-down near the person: the speed factor falls linearly from 1 at
-    /// `slow_clearance_m` to `min_speed_factor` at `stop_clearance_m`. Frozen while a switch is
-    /// pending, so that the predicted state at the switch stays true.
+    /// Slow-down near the person, on the separation slack: the speed factor falls linearly
+    /// from 1 at `slow_clearance_m` of slack to `min_speed_factor` at none (slower, the arm
+    /// stops sooner and needs less separation); within `handover_zone_m` of the offering hand
+    /// it is also capped so that the tool moves at most `handover_speed_m_s` (the hand-over
+    /// rule, see [`crate::SeparationConfig`]). Frozen while a switch is pending, so that the
+    /// predicted state at the switch stays true.
     fn update_speed_target(&mut self, t_s: Real) {
         if self.pending.is_some() {
             return;
         }
         let th = &self.config.thresholds;
-        let x = ((self.clearance_m - th.stop_clearance_m) / (th.slow_clearance_m - th.stop_clearance_m))
-            .clamp(0.0, 1.0);
+        let x = (self.separation_slack_m / th.slow_clearance_m).clamp(0.0, 1.0);
         let k = th.min_speed_factor + (1.0 - th.min_speed_factor) * x;
-        // Quantized to 5% so that noise in the clearance does not re-plan the law every cycle.
-        let k = ((k * 20.0).ceil() / 20.0).min(1.0);
+        // Quantized to 5% so that noise in the slack does not re-plan the law every cycle.
+        let mut k = ((k * 20.0).ceil() / 20.0).min(1.0);
+        if self.offering_distance_m < self.config.separation.handover_zone_m {
+            let cap = self.handover_speed_factor();
+            // Rounded down: the cap is a limit, not a target.
+            k = k.min(((cap * 20.0).floor() / 20.0).max(0.05));
+        }
         if (k - self.speed_target).abs() > 1e-9 {
             self.speed_target = k;
             self.log.push(t_s, EventKind::SpeedFactor, (k * 100.0).round() as i32);
         }
         let _ = self.law.set_target(self.speed_target);
+    }
+
+    /// The speed factor at which the tool moves at `handover_speed_m_s`: on a joint segment
+    /// from the path's tool speed here at factor 1, in the Cartesian modes from their speed
+    /// limit per axis.
+    fn handover_speed_factor(&mut self) -> Real {
+        let v_hand = self.config.separation.handover_speed_m_s;
+        let Some(index) = self.active_primitive() else { return 1.0 };
+        let v_path = match self.primitives[index].segment {
+            Segment::Joint { t_start_s, t_end_s } => {
+                let (s, _, _) = self.law.state();
+                let mut sample = self.reference;
+                self.main.sample((t_start_s + s).min(t_end_s), &mut sample);
+                let n = self.model.dofs();
+                let q = self.guard.state().q;
+                if self.model.jacobian(&q[..n], &mut self.jacobian).is_err() {
+                    return self.config.thresholds.min_speed_factor;
+                }
+                let mut v = Vec3::zeros();
+                for i in 0..n {
+                    v += self.jacobian.fixed_view::<3, 1>(0, i) * sample.qd[i];
+                }
+                v.norm()
+            }
+            Segment::Target { .. } | Segment::Cartesian { .. } => self.config.cartesian.velocity_max_m_s,
+        };
+        if v_path > v_hand {
+            v_hand / v_path
+        } else {
+            1.0
+        }
     }
 
     /// Run the active primitive for one cycle and check its stop condition.

@@ -8,6 +8,23 @@ use lissom_math::Real;
 use crate::io::{BodyCapsule, Human, Vec3, MAX_BODY_CAPSULES};
 use crate::trajectory::{JointState, JointTrajectory};
 
+/// How much speed and separation monitoring grows each body capsule (same index as
+/// [`Human::body`]): for the gripper (the monitor's last links) and for every other link.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CapsuleGrowth {
+    /// Radius added for the links other than the gripper [m].
+    pub links_m: [Real; MAX_BODY_CAPSULES],
+    /// Radius added for the gripper's links [m].
+    pub gripper_m: [Real; MAX_BODY_CAPSULES],
+}
+
+impl CapsuleGrowth {
+    /// No growth.
+    pub fn zero() -> Self {
+        Self { links_m: [0.0; MAX_BODY_CAPSULES], gripper_m: [0.0; MAX_BODY_CAPSULES] }
+    }
+}
+
 /// Geometric clearance between the arm and the person (and static obstacles).
 ///
 /// Called every cycle: implementations must not allocate or panic in these methods.
@@ -35,6 +52,19 @@ pub trait ClearanceMonitor: Send + Sync {
         }
         d
     }
+    /// Speed and separation monitoring: the smallest `distance - growth` between the arm
+    /// following `motion` (`motion(t_s, q)` writes the joints at `t_s`, `0 <= t_s <=
+    /// horizon_s`; within the model's joint velocity and acceleration limits) and the body
+    /// capsules, each grown by `growth` (per capsule, for the gripper and for the other links)
+    /// [m]. Negative: the motion may reach a grown capsule. Infinite without a person; a
+    /// failed check is reported as `-inf` (stop: nothing is proven).
+    fn separation_slack_m(
+        &mut self,
+        model: &RobotModel,
+        motion: &mut dyn FnMut(Real, &mut [Real]),
+        horizon_s: Real,
+        growth: &CapsuleGrowth,
+    ) -> Real;
 }
 
 /// What the supervisor calls (outside the cycle) when the controller asks for a new plan.
@@ -60,6 +90,11 @@ pub struct CapsuleClearance {
     /// Index of a body capsule the last link is allowed to approach (the hand that holds the
     /// object the gripper must reach); `None` checks every pair.
     pub ignore_last_link_body: Option<usize>,
+    /// How many of the model's last links are the gripper for [`CapsuleGrowth::gripper_m`].
+    pub gripper_links: usize,
+    /// Samples of the motion in [`ClearanceMonitor::separation_slack_m`] (this small monitor
+    /// samples; it proves nothing between samples).
+    pub separation_samples: usize,
     /// Distances are exact below this; a pair whose bounding spheres are further apart is
     /// skipped, so a larger clearance is reported as at least this much [m]. The controller
     /// only acts on clearances below its slow-down distance.
@@ -75,6 +110,8 @@ impl CapsuleClearance {
             n_body: 0,
             link_poses: vec![Pose::identity(); model.dofs() + 1],
             ignore_last_link_body: None,
+            gripper_links: 1,
+            separation_samples: 16,
             exact_below_m: 1.0,
         }
     }
@@ -127,6 +164,45 @@ impl ClearanceMonitor for CapsuleClearance {
             }
         }
         d
+    }
+
+    fn separation_slack_m(
+        &mut self,
+        model: &RobotModel,
+        motion: &mut dyn FnMut(Real, &mut [Real]),
+        horizon_s: Real,
+        growth: &CapsuleGrowth,
+    ) -> Real {
+        if self.n_body == 0 || self.link_poses.len() != model.dofs() + 1 {
+            return Real::INFINITY;
+        }
+        let n = model.dofs();
+        let links = model.links().len();
+        let first_gripper = links.saturating_sub(self.gripper_links);
+        let mut q = [0.0; crate::config::MAX_JOINTS];
+        let steps = self.separation_samples.max(1);
+        let mut slack = Real::INFINITY;
+        for k in 0..=steps {
+            motion(horizon_s.max(0.0) * k as Real / steps as Real, &mut q[..n]);
+            if model.link_poses(&q[..n], &mut self.link_poses).is_err() {
+                return Real::NEG_INFINITY;
+            }
+            for (i, (link, pose)) in model.links().iter().zip(&self.link_poses).enumerate() {
+                for cap in &link.capsules {
+                    let a = (pose * cap.a_in_link).coords;
+                    let b = (pose * cap.b_in_link).coords;
+                    for (j, body) in self.body[..self.n_body].iter().enumerate() {
+                        let grow = if i >= first_gripper { growth.gripper_m[j] } else { growth.links_m[j] };
+                        let gap = segment_distance(&a, &b, &body.a_in_base_m, &body.b_in_base_m)
+                            - cap.radius_m
+                            - body.radius_m
+                            - grow;
+                        slack = slack.min(gap);
+                    }
+                }
+            }
+        }
+        slack
     }
 }
 

@@ -7,10 +7,12 @@ use lissom_math::Real;
 
 use crate::controller::Controller;
 use crate::events::{EventKind, ReplanCause, SuspendCause};
-use crate::io::{Observation, Status, Vec3};
+use crate::io::{CapsuleKind, Observation, Status, Vec3};
+use crate::monitor::CapsuleGrowth;
 use crate::primitive::{ControlPrimitive, Segment, TaskFrame};
 use crate::supervisor::{SupervisorState, Trigger};
 use crate::trajectory::JointState;
+use lissom_otg::{plan, ControlInterface, Synchronization};
 
 /// A target point and its velocity in the base frame.
 #[derive(Debug, Clone, Copy)]
@@ -27,7 +29,7 @@ impl Controller {
         t_s: Real,
         plan_accepted: bool,
     ) -> Option<Trigger> {
-        self.update_clearance();
+        self.update_separation(t_s);
         let mut torque_joint = None;
         if let Some(tau) = obs.tau_ext_n_m {
             for (i, value) in tau.iter().enumerate() {
@@ -39,7 +41,7 @@ impl Controller {
         }
         let stop = if torque_joint.is_some() {
             Some(Status::StopExternalTorque)
-        } else if self.clearance_m < self.config.thresholds.stop_clearance_m {
+        } else if !(self.separation_slack_m >= 0.0) {
             Some(Status::StopCollisionPredicted)
         } else {
             None
@@ -105,36 +107,106 @@ impl Controller {
         }
     }
 
-    /// Smallest clearance now and over the next stopping horizon.
-    fn update_clearance(&mut self) {
-        if !self.maps.present() {
-            self.clearance_m = Real::INFINITY;
-            return;
-        }
+    /// Speed and separation monitoring (ISO/TS 15066, see [`crate::SeparationConfig`]): the
+    /// arm's motion if it continues one cycle and then brakes at the full limits, swept against
+    /// the person's capsules each grown by `v_h * (age + reaction + cycle + t_stop) + C`. Sets
+    /// `separation_slack_m` (below 0: stop), `clearance_m` (the distance now) and
+    /// `offering_distance_m`.
+    fn update_separation(&mut self, t_s: Real) {
+        self.clearance_m = Real::INFINITY;
+        self.separation_slack_m = Real::INFINITY;
+        self.offering_distance_m = Real::INFINITY;
+        let Some(person) = self.person else { return };
         let n = self.model.dofs();
+        let dt = self.config.cycle_s;
         let now = *self.guard.state();
-        let horizon_s = self.guard.stop_time_s(1.0).max(0.2) + self.config.cycle_s;
+        self.clearance_m = self.monitor.clearance_m(&self.model, &now.q[..n]);
+        // The reaction cycle: the commanded motion continued at constant acceleration (what
+        // the next command does, up to one cycle of jerk).
         let mut ahead = now;
-        let mut on_path = false;
-        if let Some(Segment::Joint { t_start_s, t_end_s }) =
-            self.active_primitive().map(|i| self.primitives[i].segment)
-        {
-            let (s, rate, _) = self.law.state();
-            let mut sample = JointState::zero();
-            self.main.sample((t_start_s + s + rate * horizon_s).min(t_end_s), &mut sample);
-            ahead.q = sample.q;
-            on_path = true;
+        for i in 0..n {
+            ahead.q[i] = now.q[i] + now.qd[i] * dt + 0.5 * now.qdd[i] * dt * dt;
+            ahead.qd[i] = now.qd[i] + now.qdd[i] * dt;
         }
-        if !on_path {
-            let l = &self.config.joint_limits;
-            for i in 0..n {
-                ahead.q[i] =
-                    (now.q[i] + now.qd[i] * horizon_s).clamp(l.position_min_rad[i], l.position_max_rad[i]);
+        let Ok(brake_s) = self.plan_brake_preview(&ahead) else {
+            self.separation_slack_m = Real::NEG_INFINITY;
+            return;
+        };
+        let sep = self.config.separation;
+        let age_s = (t_s - person.t_s).max(0.0);
+        let person_s = age_s + sep.reaction_s + dt + brake_s;
+        let c_m = self.config.thresholds.stop_clearance_m;
+        let tool_speed = self.tool_speed_m_s(&now).max(self.tool_speed_m_s(&ahead));
+        let handover = tool_speed <= sep.handover_speed_m_s;
+        let flange = self.model.base_from_flange(&now.q[..n]).map(|p| p.translation.vector).ok();
+        let mut growth = CapsuleGrowth::zero();
+        for (i, (c, kind)) in person.body().iter().zip(person.capsule_kinds()).enumerate() {
+            let standard = if *kind == CapsuleKind::Body { sep.body_speed_m_s } else { sep.limb_speed_m_s };
+            let v = standard.max(self.person_speed_m_s[i]);
+            growth.links_m[i] = v * person_s + c_m;
+            growth.gripper_m[i] = growth.links_m[i];
+            if *kind == CapsuleKind::Offering {
+                if handover {
+                    growth.gripper_m[i] = sep.handover_clearance_m;
+                }
+                if let Some(f) = flange {
+                    let d = point_segment_distance(&f, &c.a_in_base_m, &c.b_in_base_m) - c.radius_m;
+                    self.offering_distance_m = self.offering_distance_m.min(d);
+                }
             }
         }
-        let d_now = self.monitor.clearance_m(&self.model, &now.q[..n]);
-        let d_ahead = self.monitor.swept_clearance_m(&self.model, &now.q[..n], &ahead.q[..n]);
-        self.clearance_m = d_now.min(d_ahead);
+        let plan = &self.brake_plan;
+        let mut motion = |t: Real, q: &mut [Real]| {
+            if t < dt {
+                for i in 0..n.min(q.len()) {
+                    q[i] = now.q[i] + now.qd[i] * t + 0.5 * now.qdd[i] * t * t;
+                }
+            } else {
+                for i in 0..n.min(q.len()) {
+                    q[i] = plan.profile(i).at(t - dt).0;
+                }
+            }
+        };
+        self.separation_slack_m =
+            self.monitor.separation_slack_m(&self.model, &mut motion, dt + brake_s, &growth);
+    }
+
+    /// Plans the fastest brake at the full limits from `from` into `brake_plan` (as the guard's
+    /// stop does) and returns its duration [s].
+    fn plan_brake_preview(&mut self, from: &JointState) -> Result<Real, lissom_otg::PlanError> {
+        let l = &self.config.joint_limits;
+        let input = &mut self.brake_input;
+        for i in 0..l.dofs {
+            // The continued cycle may pass the velocity limit by round-off: the OTG's brake
+            // brings such a state back first.
+            input.max_velocity[i] = l.velocity_max_rad_s[i];
+            input.max_acceleration[i] = l.acceleration_max_rad_s2[i];
+            input.max_jerk[i] = l.jerk_max_rad_s3[i];
+            input.current_position[i] = from.q[i];
+            input.current_velocity[i] = from.qd[i];
+            input.current_acceleration[i] = from.qdd[i];
+            input.target_velocity[i] = 0.0;
+            input.target_acceleration[i] = 0.0;
+        }
+        input.control_interface = ControlInterface::Velocity;
+        input.synchronization = Synchronization::None;
+        input.minimum_duration_s = None;
+        plan(input, &mut self.brake_plan)?;
+        Ok(self.brake_plan.duration_s())
+    }
+
+    /// Linear speed of the flange origin at `state` (`|J_v qd|`) [m/s]; infinite when the
+    /// kinematics fails (no hand-over exception then).
+    fn tool_speed_m_s(&mut self, state: &JointState) -> Real {
+        let n = self.model.dofs();
+        if self.model.jacobian(&state.q[..n], &mut self.jacobian).is_err() {
+            return Real::INFINITY;
+        }
+        let mut v = Vec3::zeros();
+        for i in 0..n {
+            v += self.jacobian.fixed_view::<3, 1>(0, i) * state.qd[i];
+        }
+        v.norm()
     }
 
     /// The target of a primitive at `t_s`: its point moved with the object (or fixed in the
@@ -200,4 +272,12 @@ impl Controller {
 
 fn rotate(rotation: &Rotation, v: &Vec3) -> Vec3 {
     rotation * v
+}
+
+/// Distance from point `p` to segment `a-b`.
+fn point_segment_distance(p: &Vec3, a: &Vec3, b: &Vec3) -> Real {
+    let ab = b - a;
+    let len2 = ab.dot(&ab);
+    let s = if len2 > 0.0 { ((p - a).dot(&ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    (p - (a + ab * s)).norm()
 }

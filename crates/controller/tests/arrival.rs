@@ -20,7 +20,7 @@ fn full_speed_run(config: ControllerConfig, person_near: bool, cycles: usize) ->
     let main =
         JointTrajectory::through_waypoints(&[&Q0[..], &QB[..]], &config.joint_limits, 1.0).expect("plan");
     let tool_end = flange_in_base(&QB);
-    let mut h = person(0.0, tool_end.x + 0.6, tool_end + Vec3::new(0.35, 0.1, 0.0));
+    let mut h = person(0.0, tool_end.x + 1.45, tool_end + Vec3::new(1.2, 0.1, 0.0));
     h.looking = Some(true);
     let human = |run: &Run, h: &mut Human| {
         h.t_s = run.t_s();

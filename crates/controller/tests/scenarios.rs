@@ -241,9 +241,10 @@ fn mode3_switch_at_t1_is_continuous_in_position_velocity_and_acceleration() {
 fn slow_down_near_the_person_keeps_the_path() {
     let mut run = Run::new(controller());
     let main = joint_plan(&Q0, &QB);
-    // Someone stands beside the end of the motion: close enough to slow down, not to stop.
+    // Someone stands beside the end of the motion: close enough to slow down, not to stop (the
+    // hand 0.35 m away stops the arm: speed and separation monitoring needs more at 2 m/s).
     let tool_end = flange_in_base(&QB);
-    let mut h = person(0.0, tool_end.x + 0.6, tool_end + Vec3::new(0.35, 0.1, 0.0));
+    let mut h = person(0.0, tool_end.x + 1.15, tool_end + Vec3::new(0.9, 0.1, 0.0));
     h.looking = Some(true);
     run.step_with(
         &[],
