@@ -526,6 +526,8 @@ class ControllerCommand:
     last_event: tuple[float, str, int] | None
     speed_factor: float
     clearance_m: float
+    separation_slack_m: float
+    handover_slack_m: float
     replan_requested: bool
     target: _F64 | None
     step_ns: int
@@ -549,6 +551,14 @@ class Controller:
         measurement_noise_m: float | None = None,
         process_noise: float | None = None,
         tracker_model: _PositionModel | None = None,
+        limb_speed_m_s: float | None = None,
+        body_speed_m_s: float | None = None,
+        reaction_s: float | None = None,
+        handover_speed_m_s: float | None = None,
+        handover_clearance_m: float | None = None,
+        handover_zone_m: float | None = None,
+        tool_capsules: Sequence[tuple[Sequence[float], Sequence[float], float]] | None = None,
+        gripper_links: int | None = None,
     ) -> None: ...
     def track(self, offset: npt.ArrayLike | None = None, stop_distance_m: float | None = None) -> None: ...
     def plan_waypoints(self, waypoints: npt.ArrayLike, speed_fraction: float = 0.5) -> JointPlan: ...

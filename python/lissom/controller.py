@@ -121,11 +121,24 @@ class ControllerConfig:
 
     ``robot`` is a :class:`lissom.robot.Arm` (its joint limits are the command limits),
     ``q0`` the starting joint positions, ``cycle_s`` the control period. Cartesian limits of
-    modes 1 and 2 (defaults 0.4 m/s, 1 m/s^2, 5 m/s^3), thresholds (stop below
-    ``stop_clearance_m`` = 0.05 m predicted clearance, slow down below ``slow_clearance_m`` =
-    0.3 m, external torque per joint, default 15% of the torque limit) and timeouts (target
+    modes 1 and 2 (defaults 0.4 m/s, 1 m/s^2, 5 m/s^3), thresholds (the separation terms
+    below, external torque per joint, default 15% of the torque limit) and timeouts (target
     lost after ``target_lost_s`` = 0.3 s, MaxLoop after ``max_suspended_s`` = 5 s suspended or
-    ``max_primitive_s`` = 30 s in one primitive). ``measurement_noise_m`` and ``process_noise``
+    ``max_primitive_s`` = 30 s in one primitive).
+
+    Speed and separation monitoring (ISO/TS 15066) is the stop: every cycle the arm's motion
+    continued one cycle and then braked at the full limits must stay clear of each person
+    capsule grown by ``v_h * (age + reaction_s + cycle_s + t_stop) + stop_clearance_m``, where
+    ``v_h`` is the capsule's measured speed but never below ISO 13855's ``limb_speed_m_s`` = 2.0
+    m/s (hands, arms) or ``body_speed_m_s`` = 1.6 m/s (capsules of kind ``"body"``), ``age`` the
+    person observation's age (cycle time minus ``Human.t_s``, the capture time), ``reaction_s``
+    = 0.02 s, ``t_stop`` the brake's duration and ``stop_clearance_m`` = 0.05 m the constant
+    ``C + Z_d + Z_r``. The time law slows down below ``slow_clearance_m`` = 0.25 m of slack.
+    Hand-over: while the tool moves at most ``handover_speed_m_s`` = 0.25 m/s the gripper (the
+    last ``gripper_links`` = 3 links (the wrist), with ``tool_capsules``: ``(a, b, radius)`` in the flange
+    frame) keeps only ``handover_clearance_m`` = 0.01 m from the capsules of kind
+    ``"offering"``; within ``handover_zone_m`` = 0.3 m of them the tool is slowed to that
+    speed. ``measurement_noise_m`` and ``process_noise``
     configure the object tracker, ``tracker_model`` its motion model (default
     ``"constant_velocity"``; ``"imm"`` for the bank of :class:`lissom.tracking.PositionTracker`,
     whose ``process_noise`` is that of its quiet mode). ``planner`` selects the real planner
@@ -148,18 +161,32 @@ class ControllerConfig:
     process_noise: float | None = None
     tracker_model: str | None = None
     planner: PlannerConfig | None = None
+    limb_speed_m_s: float | None = None
+    body_speed_m_s: float | None = None
+    reaction_s: float | None = None
+    handover_speed_m_s: float | None = None
+    handover_clearance_m: float | None = None
+    handover_zone_m: float | None = None
+    tool_capsules: Sequence[tuple[npt.ArrayLike, npt.ArrayLike, float]] | None = None
+    gripper_links: int | None = None
 
 
 @dataclass
 class Human:
     """The person, in the robot base frame: head, gaze direction, the shoulder of the arm that
-    takes part, body capsules ``(a, b, radius)`` and whether they attend (``None``: from gaze)."""
+    takes part, body capsules ``(a, b, radius)`` or ``(a, b, radius, kind)`` and whether they
+    attend (``None``: from gaze). ``kind`` is ``"limb"`` (the default: 2.0 m/s standard
+    approach speed), ``"body"`` (1.6 m/s) or ``"offering"`` (the hand and forearm holding the
+    object, which the gripper may approach slowly). ``t_s`` is the capture time: the controller's
+    separation grows with the observation's age."""
 
     t_s: float
     head: npt.ArrayLike
     gaze: npt.ArrayLike
     shoulder: npt.ArrayLike
-    capsules: Sequence[tuple[npt.ArrayLike, npt.ArrayLike, float]] = ()
+    capsules: Sequence[
+        tuple[npt.ArrayLike, npt.ArrayLike, float] | tuple[npt.ArrayLike, npt.ArrayLike, float, str]
+    ] = ()
     looking: bool | None = None
 
     def as_dict(self) -> dict:
@@ -168,7 +195,10 @@ class Human:
             "head": np.asarray(self.head, float),
             "gaze": np.asarray(self.gaze, float),
             "shoulder": np.asarray(self.shoulder, float),
-            "capsules": [(np.asarray(a, float), np.asarray(b, float), float(r)) for a, b, r in self.capsules],
+            "capsules": [
+                (np.asarray(c[0], float), np.asarray(c[1], float), float(c[2]), str(c[3]) if len(c) > 3 else "limb")
+                for c in self.capsules
+            ],
             "looking": self.looking,
         }
 
@@ -194,7 +224,7 @@ class Observation:
 class Controller:
     """The controller. ``step(observation) -> ControllerCommand`` (``q``, ``qd``, ``qdd``,
     ``status``, ``status_code``, ``state``, ``mode``, ``primitive``, ``last_event``,
-    ``speed_factor``, ``clearance_m``, ``replan_requested``, ``target``, ``step_ns``)."""
+    ``speed_factor``, ``clearance_m``, ``separation_slack_m``, ``handover_slack_m``, ``replan_requested``, ``target``, ``step_ns``)."""
 
     def __init__(self, config: ControllerConfig) -> None:
         c = config
@@ -215,6 +245,16 @@ class Controller:
             measurement_noise_m=c.measurement_noise_m,
             process_noise=c.process_noise,
             tracker_model=c.tracker_model,
+            limb_speed_m_s=c.limb_speed_m_s,
+            body_speed_m_s=c.body_speed_m_s,
+            reaction_s=c.reaction_s,
+            handover_speed_m_s=c.handover_speed_m_s,
+            handover_clearance_m=c.handover_clearance_m,
+            handover_zone_m=c.handover_zone_m,
+            tool_capsules=None
+            if c.tool_capsules is None
+            else [(np.asarray(a, float).tolist(), np.asarray(b, float).tolist(), float(r)) for a, b, r in c.tool_capsules],
+            gripper_links=c.gripper_links,
         )
         if c.planner is not None:
             p = c.planner

@@ -22,10 +22,12 @@ use crate::config::MAX_JOINTS;
 use crate::io::{Human, MAX_BODY_CAPSULES};
 use crate::monitor::{CapsuleGrowth, ClearanceMonitor};
 
-/// How many of the model's last links are the gripper by default: the LWR-IV's last link
-/// (the flange, which carries the tool's capsules) and the wrist link before it, which the
-/// gripper's approach to the object brings within centimetres of the offering hand.
-pub const DEFAULT_GRIPPER_LINKS: usize = 2;
+/// How many of the model's last links are the gripper by default: the LWR-IV's forearm and
+/// wrist (the links after the elbow joint A4; the last carries the tool's capsules). In the
+/// simulated hand-over the grasp brings the forearm link within 0.27 m of the offering
+/// forearm and the wrist within centimetres, closer than any separation at 2 m/s allows; the
+/// links up to the elbow (0.42 m from it at the closest) keep the full separation.
+pub const DEFAULT_GRIPPER_LINKS: usize = 4;
 
 /// Clearance of the arm from the person and the static obstacles, computed by lissom-collision.
 ///
@@ -154,11 +156,6 @@ impl CollisionClearance {
             max_bisections: 6,
             separation_step_s: 0.05,
         })
-    }
-
-    /// How many of the model's last links (with the tool) are the gripper.
-    pub fn gripper_links(&self) -> usize {
-        self.gripper_links
     }
 
     /// The collision arm (for example to read its capsules).
@@ -293,7 +290,8 @@ impl ClearanceMonitor for CollisionClearance {
             grown.obstacles.truncate(n_static);
             for (k, obstacle) in self.scene.obstacles[n_static..].iter().enumerate() {
                 if let Obstacle::Capsule(c) = obstacle {
-                    let radius_m = c.radius_m() + add.get(k).copied().unwrap_or(0.0).max(0.0);
+                    let Some(Some(add_m)) = add.get(k).copied() else { continue };
+                    let radius_m = c.radius_m() + add_m.max(0.0);
                     match WorldCapsule::new(c.a_in_world(), c.b_in_world(), radius_m) {
                         // Within the capacity reserved in `with_tool`: no allocation.
                         Ok(capsule) => grown.obstacles.push(Obstacle::Capsule(capsule)),
@@ -308,7 +306,7 @@ impl ClearanceMonitor for CollisionClearance {
         let horizon_s = horizon_s.max(0.0);
         let mut slack = Real::INFINITY;
         for (arm, scene) in [(&self.arm_links, &self.grown_links), (&self.arm_gripper, &self.grown_gripper)] {
-            if arm.capsule_count() == 0 {
+            if arm.capsule_count() == 0 || scene.obstacles.is_empty() {
                 continue;
             }
             match sweep_arm_trajectory(arm, scene, |t, q| motion(t, q), 0.0, horizon_s, step_s, &config) {
@@ -317,5 +315,9 @@ impl ClearanceMonitor for CollisionClearance {
             }
         }
         slack
+    }
+
+    fn gripper_links(&self) -> usize {
+        self.gripper_links
     }
 }

@@ -230,8 +230,8 @@ impl ControllerConfig {
             thresholds: Thresholds {
                 external_torque_n_m: torque,
                 stop_clearance_m: 0.05,
-                slow_clearance_m: 0.25,
-                min_speed_factor: 0.3,
+                slow_clearance_m: 0.03,
+                min_speed_factor: 0.05,
                 reach_fraction: 0.95,
                 plan_start_tolerance_rad: 0.05,
                 following_error_max_rad: 0.2,
@@ -248,10 +248,10 @@ impl ControllerConfig {
             separation: SeparationConfig {
                 limb_speed_m_s: 2.0,
                 body_speed_m_s: 1.6,
-                reaction_s: 0.02,
+                reaction_s: 0.01,
                 handover_speed_m_s: 0.25,
                 handover_clearance_m: 0.01,
-                handover_zone_m: 0.30,
+                handover_zone_m: 0.45,
                 speed_min_interval_s: 0.02,
             },
             time_law: TimeLawLimits { rate_change_max_per_s: 2.0, rate_jerk_max_per_s2: 20.0 },

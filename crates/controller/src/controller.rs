@@ -95,7 +95,16 @@ pub struct Controller {
     /// Speed and separation monitoring: this cycle's slack beyond the protective separation
     /// distance [m], and the distance from the flange origin to the offering capsules [m].
     pub(crate) separation_slack_m: Real,
+    /// The hand-over's plain clearance slack of the gripper [m] (infinite outside it).
+    pub(crate) handover_slack_m: Real,
     pub(crate) offering_distance_m: Real,
+    /// The largest person speed the separation check grew a capsule with [m/s], and the stop
+    /// time its slack allows: each link group's brake plus its slack beyond
+    /// `slow_clearance_m` at that speed, the smaller [s] (for the slow-down).
+    pub(crate) separation_person_speed_m_s: Real,
+    pub(crate) separation_stop_time_s: Real,
+    /// The scale of the Cartesian modes' joint velocity last cycle (0..=1).
+    pub(crate) velocity_scale: Real,
     /// The brake the separation check sweeps (planned every cycle, never run).
     pub(crate) brake_input: Input,
     pub(crate) brake_plan: Trajectory,
@@ -185,7 +194,11 @@ impl Controller {
             person_before: None,
             person_speed_m_s: [0.0; MAX_BODY_CAPSULES],
             separation_slack_m: Real::INFINITY,
+            handover_slack_m: Real::INFINITY,
             offering_distance_m: Real::INFINITY,
+            separation_person_speed_m_s: 0.0,
+            separation_stop_time_s: Real::INFINITY,
+            velocity_scale: 1.0,
             brake_input,
             brake_plan: Trajectory::new(),
             maps: CostMaps::new(config.costs),
@@ -292,7 +305,16 @@ impl Controller {
         self.active = 0;
         self.pending = None;
         self.cart_reference = None;
-        self.law.rebase();
+        if self.guard.at_rest() && self.person.is_some() {
+            // From rest near a person the task starts at the slowest factor and the slow-down
+            // raises it as the separation allows: the time law could not slow a fast start in
+            // time.
+            self.speed_target = self.config.thresholds.min_speed_factor;
+            self.law.reset(self.speed_target);
+            self.velocity_scale = self.speed_target;
+        } else {
+            self.law.rebase();
+        }
         let t = self.last_t_s.unwrap_or(0.0);
         self.primitive_started_s = t;
         self.settling_since_s = None;
@@ -445,6 +467,7 @@ impl Controller {
         command.speed_factor = self.law.state().1;
         command.clearance_m = self.clearance_m;
         command.separation_slack_m = self.separation_slack_m;
+        command.handover_slack_m = self.handover_slack_m;
         command.cost_at_tool = self.cost_at_tool;
         command.replan_requested = self.replan_requested;
         command.target_in_base_m = self.target_in_base_m;

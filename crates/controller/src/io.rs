@@ -257,6 +257,9 @@ pub struct Command {
     /// could be stopped to the person's capsules, less the protective separation distance [m];
     /// the arm stops below 0 (infinite without a human).
     pub separation_slack_m: Real,
+    /// The hand-over's plain clearance slack of the gripper from the offering arm and the body
+    /// [m]; the arm stops below 0 (infinite outside the hand-over).
+    pub handover_slack_m: Real,
     /// The combined cost at the tool.
     pub cost_at_tool: Real,
     /// The controller asks the supervisor for a new plan.
@@ -281,6 +284,7 @@ impl Command {
             speed_factor: 0.0,
             clearance_m: Real::INFINITY,
             separation_slack_m: Real::INFINITY,
+            handover_slack_m: Real::INFINITY,
             cost_at_tool: 0.0,
             replan_requested: false,
             target_in_base_m: None,

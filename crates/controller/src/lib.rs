@@ -39,7 +39,7 @@ mod switch;
 mod timelaw;
 mod trajectory;
 
-pub use collision_monitor::CollisionClearance;
+pub use collision_monitor::{CollisionClearance, DEFAULT_GRIPPER_LINKS};
 pub use config::{
     CartesianLimits, ConfigError, ControllerConfig, JointLimitSet, SeparationConfig, Thresholds,
     TimeLawLimits, Timeouts, MAX_JOINTS,

@@ -28,6 +28,25 @@ use crate::switch::apply_time_law;
 /// A Cartesian reference further than this from the tool restarts from the tool's state [m].
 const CART_RESYNC_M: Real = 0.05;
 
+/// Times ahead of now at which the slow-down checks the path's joint speeds [s]: a plan that
+/// accelerates must be slowed before its speed makes the stop too long (the time law needs
+/// about 0.2 s to change the factor by 0.3).
+const SLOW_DOWN_LOOKAHEAD_S: [Real; 4] = [0.0, 0.1, 0.2, 0.4];
+
+/// The largest speed a joint at rest acceleration brakes from within `t_s` at acceleration
+/// limit `a` and jerk limit `j` (two jerk ramps, with a constant-deceleration phase once `t_s`
+/// exceeds `2 a / j`) [rad/s].
+fn brake_speed_rad_s(t_s: Real, a: Real, j: Real) -> Real {
+    if !(t_s > 0.0) {
+        return 0.0;
+    }
+    if t_s <= 2.0 * a / j {
+        j * t_s * t_s / 4.0
+    } else {
+        a * (t_s - a / j)
+    }
+}
+
 /// Position, velocity and acceleration of the flange origin, and its orientation.
 #[derive(Debug, Clone, Copy)]
 struct ToolState {
@@ -91,11 +110,11 @@ impl Controller {
         if self.pending.is_some() {
             return;
         }
-        let th = &self.config.thresholds;
-        let x = (self.separation_slack_m / th.slow_clearance_m).clamp(0.0, 1.0);
-        let k = th.min_speed_factor + (1.0 - th.min_speed_factor) * x;
-        // Quantized to 5% so that noise in the slack does not re-plan the law every cycle.
-        let mut k = ((k * 20.0).ceil() / 20.0).min(1.0);
+        let path_s = match self.active_primitive().map(|i| self.primitives[i].segment) {
+            Some(Segment::Joint { t_start_s, t_end_s }) => Some((t_start_s + self.law.state().0, t_end_s)),
+            _ => None,
+        };
+        let mut k = self.separation_speed_factor(path_s);
         if self.offering_distance_m < self.config.separation.handover_zone_m {
             let cap = self.handover_speed_factor();
             // Rounded down: the cap is a limit, not a target.
@@ -106,6 +125,69 @@ impl Controller {
             self.log.push(t_s, EventKind::SpeedFactor, (k * 100.0).round() as i32);
         }
         let _ = self.law.set_target(self.speed_target);
+    }
+
+    /// The slow-down's speed factor from the separation, quantized to 5% so that noise does
+    /// not re-plan the law every cycle. On a joint segment (`path_s`: the path time now) it is
+    /// predicted: the stop time the slack allows, `t_brake + (slack - slow_clearance_m) / v_h`
+    /// (slower, the brake is shorter and the person covers less ground meanwhile), gives each
+    /// joint the speed it may brake from in that time, and the factor keeps the path's joint
+    /// speeds here and a little ahead within those. In the Cartesian modes the commanded joint
+    /// speeds at the present factor stand for the path's.
+    pub(crate) fn separation_speed_factor(&self, path_s: Option<(Real, Real)>) -> Real {
+        // The lookahead is in real time: at factor k the path advances k times as fast.
+        let k_now = self.law.state().1.max(self.config.thresholds.min_speed_factor);
+        self.separation_speed_factor_at(path_s, k_now)
+    }
+
+    pub(crate) fn separation_speed_factor_at(&self, path_s: Option<(Real, Real)>, k_now: Real) -> Real {
+        let th = &self.config.thresholds;
+        let slack = self.separation_slack_m;
+        if slack == Real::INFINITY {
+            return 1.0;
+        }
+        let k = match path_s {
+            Some((tau_s, end_s)) if self.separation_person_speed_m_s > 0.0 => {
+                let t_allow_s = self.separation_stop_time_s;
+                let l = &self.config.joint_limits;
+                let n = self.model.dofs();
+                let mut k: Real = 1.0;
+                let mut sample = self.reference;
+                for ahead_s in SLOW_DOWN_LOOKAHEAD_S {
+                    self.main.sample((tau_s + k_now * ahead_s).min(end_s), &mut sample);
+                    for i in 0..n {
+                        let v_allow =
+                            brake_speed_rad_s(t_allow_s, l.acceleration_max_rad_s2[i], l.jerk_max_rad_s3[i]);
+                        let v_path = sample.qd[i].abs();
+                        if v_path > v_allow {
+                            k = k.min(v_allow / v_path);
+                        }
+                    }
+                }
+                // Rounded down: the factor is a limit here.
+                (k * 20.0).floor() / 20.0
+            }
+            _ if self.separation_person_speed_m_s > 0.0 => {
+                // The Cartesian modes: their joint speeds scale about with the factor (it
+                // scales the Cartesian speed limit), so the commanded ones at `k_now` give it.
+                let t_allow_s = self.separation_stop_time_s;
+                let l = &self.config.joint_limits;
+                let qd = &self.guard.state().qd;
+                let mut k: Real = 1.0;
+                for i in 0..self.model.dofs() {
+                    let v_allow =
+                        brake_speed_rad_s(t_allow_s, l.acceleration_max_rad_s2[i], l.jerk_max_rad_s3[i]);
+                    if qd[i].abs() > v_allow {
+                        k = k.min(k_now * v_allow / qd[i].abs());
+                    } else if qd[i].abs() > 0.0 {
+                        k = k.min((k_now * v_allow / qd[i].abs()).max(k_now));
+                    }
+                }
+                (k * 20.0).floor() / 20.0
+            }
+            _ => 1.0,
+        };
+        k.clamp(th.min_speed_factor, 1.0)
     }
 
     /// The speed factor at which the tool moves at `handover_speed_m_s`: on a joint segment
@@ -389,6 +471,42 @@ impl Controller {
         self.ik
             .joint_acceleration(&self.model, &state.q[..n], &state.qd[..n], &acceleration, &mut qdd[..n])
             .map_err(fail)?;
+        // Speed and separation: the joint speeds the separation allows to brake from (the
+        // feedback and the null-space motion do not scale with the speed factor, so the
+        // Cartesian modes are limited here too), the whole velocity scaled to keep its
+        // direction.
+        // Rising at most at the time law's rate (falling at once): a scale that jumps back up
+        // makes the guard accelerate, which lengthens the brake and takes the slack away.
+        let rise = self.config.time_law.rate_change_max_per_s * self.config.cycle_s;
+        let scale = self.separation_velocity_scale(&qd[..n]).min(self.velocity_scale + rise);
+        self.velocity_scale = scale;
+        for i in 0..n {
+            qd[i] *= scale;
+            qdd[i] *= scale;
+        }
         self.guard.track_velocity(&qd[..n], &qdd[..n]).map_err(|_| Status::FaultInternal)
+    }
+
+    /// The factor (0..=1) that brings every joint speed of `qd` within what can brake in
+    /// the stop time the separation allows.
+    fn separation_velocity_scale(&self, qd: &[Real]) -> Real {
+        let t_allow_s = self.separation_stop_time_s;
+        if t_allow_s == Real::INFINITY {
+            return 1.0;
+        }
+        let l = &self.config.joint_limits;
+        let qdd = &self.guard.state().qdd;
+        let mut scale: Real = 1.0;
+        for (i, v) in qd.iter().enumerate() {
+            // The guard reaches the scaled speed with some acceleration, whose ramp-down
+            // lengthens the brake: the time for it is taken off the allowed stop.
+            let ramp_s = 2.0 * qdd[i].abs() / l.jerk_max_rad_s3[i];
+            let v_allow =
+                brake_speed_rad_s(t_allow_s - ramp_s, l.acceleration_max_rad_s2[i], l.jerk_max_rad_s3[i]);
+            if v.abs() > v_allow {
+                scale = scale.min(v_allow / v.abs());
+            }
+        }
+        scale
     }
 }

@@ -9,19 +9,25 @@ use crate::io::{BodyCapsule, Human, Vec3, MAX_BODY_CAPSULES};
 use crate::trajectory::{JointState, JointTrajectory};
 
 /// How much speed and separation monitoring grows each body capsule (same index as
-/// [`Human::body`]): for the gripper (the monitor's last links) and for every other link.
+/// [`Human::body`]): for the gripper (the monitor's last links) and for every other link;
+/// `None` leaves the pair out of the check.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CapsuleGrowth {
     /// Radius added for the links other than the gripper [m].
-    pub links_m: [Real; MAX_BODY_CAPSULES],
+    pub links_m: [Option<Real>; MAX_BODY_CAPSULES],
     /// Radius added for the gripper's links [m].
-    pub gripper_m: [Real; MAX_BODY_CAPSULES],
+    pub gripper_m: [Option<Real>; MAX_BODY_CAPSULES],
 }
 
 impl CapsuleGrowth {
-    /// No growth.
+    /// Every pair checked, with no growth.
     pub fn zero() -> Self {
-        Self { links_m: [0.0; MAX_BODY_CAPSULES], gripper_m: [0.0; MAX_BODY_CAPSULES] }
+        Self { links_m: [Some(0.0); MAX_BODY_CAPSULES], gripper_m: [Some(0.0); MAX_BODY_CAPSULES] }
+    }
+
+    /// No pair checked.
+    pub fn none() -> Self {
+        Self { links_m: [None; MAX_BODY_CAPSULES], gripper_m: [None; MAX_BODY_CAPSULES] }
     }
 }
 
@@ -65,6 +71,9 @@ pub trait ClearanceMonitor: Send + Sync {
         horizon_s: Real,
         growth: &CapsuleGrowth,
     ) -> Real;
+
+    /// How many of the model's last links are the gripper for [`CapsuleGrowth::gripper_m`].
+    fn gripper_links(&self) -> usize;
 }
 
 /// What the supervisor calls (outside the cycle) when the controller asks for a new plan.
@@ -193,6 +202,7 @@ impl ClearanceMonitor for CapsuleClearance {
                     let b = (pose * cap.b_in_link).coords;
                     for (j, body) in self.body[..self.n_body].iter().enumerate() {
                         let grow = if i >= first_gripper { growth.gripper_m[j] } else { growth.links_m[j] };
+                        let Some(grow) = grow else { continue };
                         let gap = segment_distance(&a, &b, &body.a_in_base_m, &body.b_in_base_m)
                             - cap.radius_m
                             - body.radius_m
@@ -203,6 +213,10 @@ impl ClearanceMonitor for CapsuleClearance {
             }
         }
         slack
+    }
+
+    fn gripper_links(&self) -> usize {
+        self.gripper_links
     }
 }
 

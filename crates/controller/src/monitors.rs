@@ -7,7 +7,7 @@ use lissom_math::Real;
 
 use crate::controller::Controller;
 use crate::events::{EventKind, ReplanCause, SuspendCause};
-use crate::io::{CapsuleKind, Observation, Status, Vec3};
+use crate::io::{CapsuleKind, Observation, Status, Vec3, MAX_BODY_CAPSULES};
 use crate::monitor::CapsuleGrowth;
 use crate::primitive::{ControlPrimitive, Segment, TaskFrame};
 use crate::supervisor::{SupervisorState, Trigger};
@@ -41,7 +41,7 @@ impl Controller {
         }
         let stop = if torque_joint.is_some() {
             Some(Status::StopExternalTorque)
-        } else if !(self.separation_slack_m >= 0.0) {
+        } else if !(self.separation_slack_m >= 0.0 && self.handover_slack_m >= 0.0) {
             Some(Status::StopCollisionPredicted)
         } else {
             None
@@ -115,6 +115,8 @@ impl Controller {
     fn update_separation(&mut self, t_s: Real) {
         self.clearance_m = Real::INFINITY;
         self.separation_slack_m = Real::INFINITY;
+        self.handover_slack_m = Real::INFINITY;
+        self.separation_stop_time_s = Real::INFINITY;
         self.offering_distance_m = Real::INFINITY;
         let Some(person) = self.person else { return };
         let n = self.model.dofs();
@@ -134,25 +136,41 @@ impl Controller {
         };
         let sep = self.config.separation;
         let age_s = (t_s - person.t_s).max(0.0);
-        let person_s = age_s + sep.reaction_s + dt + brake_s;
+        // The links before the gripper are at rest once the joints that move them are: their
+        // separation grows over that brake only (the person reaching them later finds them at
+        // rest). Link `i` is moved by joints `0..i`.
+        let links = self.model.links().len();
+        let first_gripper_link = links.saturating_sub(self.monitor.gripper_links());
+        let mut links_brake_s: Real = 0.0;
+        for j in 0..first_gripper_link.saturating_sub(1).min(n) {
+            links_brake_s = links_brake_s.max(self.brake_plan.profile(j).duration());
+        }
+        let reaction_s = age_s + sep.reaction_s + dt;
         let c_m = self.config.thresholds.stop_clearance_m;
         let tool_speed = self.tool_speed_m_s(&now).max(self.tool_speed_m_s(&ahead));
-        let handover = tool_speed <= sep.handover_speed_m_s;
         let flange = self.model.base_from_flange(&now.q[..n]).map(|p| p.translation.vector).ok();
-        let mut growth = CapsuleGrowth::zero();
-        for (i, (c, kind)) in person.body().iter().zip(person.capsule_kinds()).enumerate() {
+        for (c, kind) in person.body().iter().zip(person.capsule_kinds()) {
+            if let (CapsuleKind::Offering, Some(f)) = (kind, flange) {
+                let d = point_segment_distance(&f, &c.a_in_base_m, &c.b_in_base_m) - c.radius_m;
+                self.offering_distance_m = self.offering_distance_m.min(d);
+            }
+        }
+        // The hand-over: slow, and near the offering arm (see `SeparationConfig`).
+        let handover = tool_speed <= sep.handover_speed_m_s && self.offering_distance_m < sep.handover_zone_m;
+        let mut growth = CapsuleGrowth::none();
+        // The hand-over's plain clearances of the gripper (checked on their own: they are no
+        // separation the slow-down can buy with speed).
+        let mut plain = CapsuleGrowth::none();
+        self.separation_person_speed_m_s = 0.0;
+        for (i, kind) in person.capsule_kinds().iter().enumerate() {
             let standard = if *kind == CapsuleKind::Body { sep.body_speed_m_s } else { sep.limb_speed_m_s };
             let v = standard.max(self.person_speed_m_s[i]);
-            growth.links_m[i] = v * person_s + c_m;
-            growth.gripper_m[i] = growth.links_m[i];
-            if *kind == CapsuleKind::Offering {
-                if handover {
-                    growth.gripper_m[i] = sep.handover_clearance_m;
-                }
-                if let Some(f) = flange {
-                    let d = point_segment_distance(&f, &c.a_in_base_m, &c.b_in_base_m) - c.radius_m;
-                    self.offering_distance_m = self.offering_distance_m.min(d);
-                }
+            self.separation_person_speed_m_s = self.separation_person_speed_m_s.max(v);
+            growth.links_m[i] = Some(v * (reaction_s + links_brake_s) + c_m);
+            match (kind, handover) {
+                (CapsuleKind::Offering, true) => plain.gripper_m[i] = Some(sep.handover_clearance_m),
+                (CapsuleKind::Body, true) => plain.gripper_m[i] = Some(c_m),
+                _ => growth.gripper_m[i] = Some(v * (reaction_s + brake_s) + c_m),
             }
         }
         let plan = &self.brake_plan;
@@ -167,8 +185,28 @@ impl Controller {
                 }
             }
         };
-        self.separation_slack_m =
-            self.monitor.separation_slack_m(&self.model, &mut motion, dt + brake_s, &growth);
+        let horizon_s = dt + brake_s;
+        // The two link groups on their own: each has its own brake, and the slow-down needs
+        // the stop time each one's slack allows.
+        let (mut links_only, mut gripper_only) = (growth, growth);
+        links_only.gripper_m = [None; MAX_BODY_CAPSULES];
+        gripper_only.links_m = [None; MAX_BODY_CAPSULES];
+        let slack_links = self.monitor.separation_slack_m(&self.model, &mut motion, horizon_s, &links_only);
+        let slack_gripper =
+            self.monitor.separation_slack_m(&self.model, &mut motion, horizon_s, &gripper_only);
+        self.separation_slack_m = slack_links.min(slack_gripper);
+        let v_h = self.separation_person_speed_m_s;
+        let reserve_m = self.config.thresholds.slow_clearance_m;
+        self.separation_stop_time_s = if v_h > 0.0 {
+            (links_brake_s + (slack_links - reserve_m) / v_h).min(brake_s + (slack_gripper - reserve_m) / v_h)
+        } else {
+            Real::INFINITY
+        };
+        self.handover_slack_m = if handover {
+            self.monitor.separation_slack_m(&self.model, &mut motion, horizon_s, &plain)
+        } else {
+            Real::INFINITY
+        };
     }
 
     /// Plans the fastest brake at the full limits from `from` into `brake_plan` (as the guard's

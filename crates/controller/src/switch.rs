@@ -224,7 +224,20 @@ impl Controller {
             return Err(Status::FaultPlanStart);
         }
         std::mem::swap(&mut self.main, &mut self.pending_main);
-        self.law.reset(1.0);
+        // A plan that starts at rest may start slowed down (its velocity is zero at any speed
+        // factor): near the person it starts at the separation's speed factor, since the time
+        // law could not slow it down in time from 1.
+        let plan_at_rest =
+            (0..n).all(|i| plan_start.qd[i].abs() <= SAME_STATE && plan_start.qdd[i].abs() <= SAME_STATE);
+        let k0 = if plan_at_rest {
+            // The lookahead at the pace of factor 1: from rest the plan's acceleration comes
+            // before the law could slow it.
+            self.separation_speed_factor_at(Some((0.0, self.main.duration_s())), 1.0)
+        } else {
+            1.0
+        };
+        self.law.reset(k0);
+        self.speed_target = k0;
         if dq > SAME_STATE || dqd > SAME_STATE || dqdd > SAME_STATE {
             // Close but not equal (planned from an older prediction, or the guard held a
             // limit): the first piece starts exactly at the commanded state instead.

@@ -9,10 +9,11 @@ use std::time::Instant;
 
 use lissom_collision::{Arm, Pose};
 use lissom_controller::{
-    BodyCapsule, CollisionClearance, Command, ControlPrimitive, Controller as RustController,
+    BodyCapsule, CapsuleKind, CollisionClearance, Command, ControlPrimitive, Controller as RustController,
     ControllerConfig, EventKind, Human, JointTrajectory, Mode, Observation, PlanUpdate, Replanner, Status,
-    StopCondition, SupervisorState, Vec3, VisionMeasurement,
+    StopCondition, SupervisorState, Vec3, VisionMeasurement, DEFAULT_GRIPPER_LINKS,
 };
+use lissom_kinematics::Capsule;
 use lissom_planner::{
     PlannerReplanner, ReplanError, RrtConnect, RrtConnectConfig, TimingConfig, WaypointTiming,
 };
@@ -160,8 +161,14 @@ pub struct PyCommand {
     last_event: Option<(f64, &'static str, i32)>,
     /// Speed factor of the time law.
     speed_factor: f64,
-    /// Smallest predicted clearance to the person [m].
+    /// Smallest distance from the arm to the person now [m].
     clearance_m: f64,
+    /// Speed and separation monitoring's slack beyond the protective separation distance
+    /// [m]: the arm stops below 0.
+    separation_slack_m: f64,
+    /// The hand-over's plain clearance slack of the gripper [m] (infinite outside it): the
+    /// arm stops below 0.
+    handover_slack_m: f64,
     /// Whether a new plan is requested.
     replan_requested: bool,
     /// Predicted target position [m], when tracked.
@@ -236,7 +243,23 @@ fn read_human(py: Python<'_>, d: &Bound<'_, PyAny>) -> PyResult<Human> {
             let a = read_vec3(py, "human.capsules.a", &c.get_item(0)?)?;
             let b = read_vec3(py, "human.capsules.b", &c.get_item(1)?)?;
             let radius_m: f64 = c.get_item(2)?.extract()?;
-            if !h.push_capsule(BodyCapsule { a_in_base_m: a, b_in_base_m: b, radius_m }) {
+            // An optional fourth item names the capsule's kind (limb by default).
+            let kind = match c.len().unwrap_or(3) {
+                n if n >= 4 => match c.get_item(3)?.extract::<String>()?.as_str() {
+                    "limb" => CapsuleKind::Limb,
+                    "body" => CapsuleKind::Body,
+                    "offering" => CapsuleKind::Offering,
+                    other => {
+                        return Err(invalid(
+                            py,
+                            "human.capsules.kind",
+                            format!("capsule kind must be 'limb', 'body' or 'offering', got {other:?}"),
+                        ))
+                    }
+                },
+                _ => CapsuleKind::Limb,
+            };
+            if !h.push_capsule_of(BodyCapsule { a_in_base_m: a, b_in_base_m: b, radius_m }, kind) {
                 return Err(invalid(py, "human.capsules", "too many body capsules".into()));
             }
         }
@@ -250,7 +273,9 @@ impl PyController {
     #[pyo3(signature = (robot, q0, cycle_s=0.01, *, cartesian_velocity_max_m_s=None, cartesian_acceleration_max_m_s2=None,
         cartesian_jerk_max_m_s3=None, stop_clearance_m=None, slow_clearance_m=None, external_torque_n_m=None,
         target_lost_s=None, max_suspended_s=None, max_primitive_s=None, measurement_noise_m=None,
-        process_noise=None, tracker_model=None))]
+        process_noise=None, tracker_model=None, limb_speed_m_s=None, body_speed_m_s=None, reaction_s=None,
+        handover_speed_m_s=None, handover_clearance_m=None, handover_zone_m=None, tool_capsules=None,
+        gripper_links=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -269,6 +294,14 @@ impl PyController {
         measurement_noise_m: Option<f64>,
         process_noise: Option<f64>,
         tracker_model: Option<&str>,
+        limb_speed_m_s: Option<f64>,
+        body_speed_m_s: Option<f64>,
+        reaction_s: Option<f64>,
+        handover_speed_m_s: Option<f64>,
+        handover_clearance_m: Option<f64>,
+        handover_zone_m: Option<f64>,
+        tool_capsules: Option<&Bound<'_, PyAny>>,
+        gripper_links: Option<usize>,
     ) -> PyResult<Self> {
         let model = robot.model().clone();
         let n = model.dofs();
@@ -288,6 +321,12 @@ impl PyController {
         set(&mut c.tracker.lost_after_s, target_lost_s);
         set(&mut c.timeouts.max_suspended_s, max_suspended_s);
         set(&mut c.timeouts.max_primitive_s, max_primitive_s);
+        set(&mut c.separation.limb_speed_m_s, limb_speed_m_s);
+        set(&mut c.separation.body_speed_m_s, body_speed_m_s);
+        set(&mut c.separation.reaction_s, reaction_s);
+        set(&mut c.separation.handover_speed_m_s, handover_speed_m_s);
+        set(&mut c.separation.handover_clearance_m, handover_clearance_m);
+        set(&mut c.separation.handover_zone_m, handover_zone_m);
         if let Some(name) = tracker_model {
             // The model's own defaults (such as the IMM's initial acceleration), the
             // controller's lost timeout.
@@ -306,7 +345,30 @@ impl PyController {
         }
         // The clearance monitor is lissom-collision's: exact signed capsule distances and a
         // swept check of the next motion with a proven bound between samples.
-        let mut clearance = CollisionClearance::new(&model, &[])
+        // The tool the model lacks (a gripper, flange frame) and how many last links (with it)
+        // are the gripper for the hand-over rule.
+        let mut tool = Vec::new();
+        if let Some(caps) = tool_capsules {
+            for cap in caps.try_iter()? {
+                let cap = cap?;
+                let a = read_vec3(py, "tool_capsules.a", &cap.get_item(0)?)?;
+                let b = read_vec3(py, "tool_capsules.b", &cap.get_item(1)?)?;
+                let radius_m: f64 = cap.get_item(2)?.extract()?;
+                check_positive(py, "tool_capsules.radius_m", radius_m, false)?;
+                tool.push(Capsule { a_in_link: a.into(), b_in_link: b.into(), radius_m });
+            }
+        }
+        let gripper_links = gripper_links.unwrap_or(DEFAULT_GRIPPER_LINKS);
+        if gripper_links > model.links().len() {
+            return Err(invalid_input(
+                py,
+                format!("gripper_links = {gripper_links} exceeds the model's {} links", model.links().len()),
+                Some("gripper_links"),
+                None,
+                Some(gripper_links as f64),
+            ));
+        }
+        let mut clearance = CollisionClearance::with_tool(&model, &[], &tool, gripper_links)
             .map_err(|e| invalid_input(py, e.to_string(), Some("robot"), None, None))?;
         // One pass at the slow-down margin and one at the stop margin: the controller acts on
         // those two thresholds only, so refining between them buys nothing per cycle.
@@ -447,6 +509,8 @@ impl PyController {
             last_event: c.last_event.map(|e| (e.t_s, event_name(e.kind), e.detail)),
             speed_factor: c.speed_factor,
             clearance_m: c.clearance_m,
+            separation_slack_m: c.separation_slack_m,
+            handover_slack_m: c.handover_slack_m,
             replan_requested: c.replan_requested,
             target: c.target_in_base_m.map(|t| PyArray1::from_slice(py, t.as_slice()).unbind()),
             step_ns,
@@ -571,6 +635,18 @@ impl PyController {
             Some(h) if !h.is_none() => Some(read_human(py, h)?),
             _ => self.last_human,
         };
+        // The planner plans around the person but not around the offering hand and forearm:
+        // its goals (the pre-grasp pose) lie next to them; the controller's speed and
+        // separation monitoring keeps the gripper's approach to them slow.
+        let human = human.map(|h| {
+            let mut kept = Human { n_capsules: 0, ..h };
+            for (c, kind) in h.body().iter().zip(h.capsule_kinds()) {
+                if *kind != CapsuleKind::Offering {
+                    kept.push_capsule_of(*c, *kind);
+                }
+            }
+            kept
+        });
         let Some(replanner) = self.replanner.as_mut() else {
             return Err(invalid_input(
                 py,
@@ -662,6 +738,13 @@ impl PyController {
         d.set_item("cartesian_velocity_max_m_s", c.cartesian.velocity_max_m_s)?;
         d.set_item("stop_clearance_m", c.thresholds.stop_clearance_m)?;
         d.set_item("slow_clearance_m", c.thresholds.slow_clearance_m)?;
+        let sep = &c.separation;
+        d.set_item("limb_speed_m_s", sep.limb_speed_m_s)?;
+        d.set_item("body_speed_m_s", sep.body_speed_m_s)?;
+        d.set_item("reaction_s", sep.reaction_s)?;
+        d.set_item("handover_speed_m_s", sep.handover_speed_m_s)?;
+        d.set_item("handover_clearance_m", sep.handover_clearance_m)?;
+        d.set_item("handover_zone_m", sep.handover_zone_m)?;
         d.set_item("target_lost_s", c.timeouts.target_lost_s)?;
         d.set_item("max_suspended_s", c.timeouts.max_suspended_s)?;
         let l = &c.joint_limits;

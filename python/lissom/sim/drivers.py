@@ -38,6 +38,7 @@ __all__ = [
     "Driver",
     "DriverConfig",
     "Observation",
+    "PerceivedPerson",
     "PersonCapsules",
     "ReactiveDriver",
     "VisionMeasurement",
@@ -72,6 +73,17 @@ class PersonCapsules:
 
 
 @dataclass(frozen=True)
+class PerceivedPerson:
+    """The person as the camera saw it at its capture time ``t_s`` (delivered ``latency_s``
+    later): head, gaze and capsules, in the ``arm`` frame."""
+
+    t_s: float
+    head: F64
+    gaze: F64
+    person: PersonCapsules
+
+
+@dataclass(frozen=True)
 class Observation:
     """What the arm's computer knows at ``t_s``. Positions in the ``arm`` frame (the LWR-IV's
     base), joint values in rad, rad/s, N m."""
@@ -86,6 +98,9 @@ class Observation:
     person: PersonCapsules
     grasped: bool
     released: bool
+    perceived: PerceivedPerson | None = None
+    """The person as perception delivered it (late, and not during dropouts); ``None`` before
+    the first delivery. ``person``, ``head`` and ``gaze`` are the simulator's truth now."""
 
 
 @dataclass
@@ -190,6 +205,11 @@ class DriverConfig:
     predicted-collision stop [m]."""
     planner_obstacle_margin_m: float = 0.03
     """Clearance the planner keeps from the table [m]."""
+    separation_margin_m: float = 0.03
+    """The controller's speed and separation constant term ``C + Z_d + Z_r``
+    (``ControllerConfig.stop_clearance_m``): 3 cm, since the simulator gives the person's
+    capsules exactly (the controller's default, 5 cm, is for a real body tracker). Every 2 cm
+    is 10 ms of brake at the 2 m/s approach speed: 5 cm makes the hand-over miss the 20 s runs."""
     planner_seed: int = 1
     planner_speed_scale: float = 0.8
     """The planner's timing scales the velocity limits by this, accelerations by its square and
@@ -777,6 +797,7 @@ class ControllerDriver:
             raise RuntimeError("this lissom build has no Controller; use the built-in driver")
         from lissom.collision import Margins, World
         from lissom.controller import Controller, ControllerConfig, PlannerConfig
+        from lissom.sim.geometry import gripper_capsules_in_flange
         from lissom.sim.scene import ARM_MOUNT_HEIGHT_M, static_boxes_in_base
 
         self.arm = arm
@@ -813,7 +834,10 @@ class ControllerDriver:
                 measurement_noise_m=c.measurement_noise_m,
                 process_noise=c.process_noise,
                 target_lost_s=c.lost_after_s,
-                stop_clearance_m=c.stop_distance_m,
+                # Speed and separation monitoring's constant term, and the gripper the model
+                # lacks.
+                stop_clearance_m=c.separation_margin_m,
+                tool_capsules=gripper_capsules_in_flange(tcp_from_flange_m),
                 planner=planner,
             )
         )
@@ -832,7 +856,7 @@ class ControllerDriver:
         self.unreachable_reported = False
         self.last_step_t_s = -math.inf
         self.last_target: F64 | None = None
-        self._obstacle_rows: dict[bytes, list[tuple[int, float]]] = {}
+        self._capsule_rows: dict[bytes, list[tuple[int, float, str]]] = {}
 
     # ---- the task layer ----
 
@@ -879,23 +903,38 @@ class ControllerDriver:
             q = g._ik(point, np.array(c.ik_seed_q))
         return q, beyond
 
-    def _human(self, obs: Observation) -> Human:
+    def _human(self, obs: Observation) -> Human | None:
+        """The person as perceived (stamped with the capture time, so the controller's speed and
+        separation monitoring sees the observation's age), every capsule with its kind: the
+        offering hand and forearm (which the gripper may approach slowly in the hand-over),
+        the body (torso, head: 1.6 m/s standard speed) and the other limbs (2.0 m/s)."""
         from lissom.controller import Human
 
-        p = obs.person
-        shoulder = p.a[p.index("right_upper_arm")] if "right_upper_arm" in p.names else obs.head
-        # The offering hand and forearm hold the object: the gripper must get within
-        # centimetres of them, so they are not obstacles for the clearance monitor (the
-        # controller's monitor does not know which link is the gripper). Which rows those are
-        # changes once or twice a run: remembered per offering pattern.
+        seen = obs.perceived
+        if seen is None:
+            return None
+        p = seen.person
+        shoulder = p.a[p.index("right_upper_arm")] if "right_upper_arm" in p.names else seen.head
+        # The kinds change once or twice a run: remembered per offering pattern.
         key = p.offering.tobytes()
-        rows = self._obstacle_rows.get(key)
+        rows = self._capsule_rows.get(key)
         if rows is None:
-            rows = [(int(i), float(p.radius_m[i])) for i in np.flatnonzero(~p.offering)]
-            self._obstacle_rows[key] = rows
+            # The whole offering arm takes part in the hand-over: its upper arm too.
+            offering_arm = p.offering.any()
+            rows = [
+                (
+                    i,
+                    float(p.radius_m[i]),
+                    "offering"
+                    if p.offering[i] or (offering_arm and name in _OFFERING_ARM)
+                    else _CAPSULE_KINDS.get(name, "limb"),
+                )
+                for i, name in enumerate(p.names)
+            ]
+            self._capsule_rows[key] = rows
         a, b = p.a, p.b
-        capsules = [(a[i], b[i], r) for i, r in rows]
-        return Human(t_s=obs.t_s, head=obs.head, gaze=obs.gaze, shoulder=shoulder, capsules=capsules)
+        capsules = [(a[i], b[i], r, kind) for i, r, kind in rows]
+        return Human(t_s=seen.t_s, head=seen.head, gaze=seen.gaze, shoulder=shoulder, capsules=capsules)
 
     def step(self, obs: Observation) -> Command:
         from lissom.controller import Observation as ControllerObservation
@@ -1080,6 +1119,10 @@ class ControllerDriver:
         return out
 
 
+# The person's capsules that move with the body (ISO 13855's 1.6 m/s); the others are limbs.
+_CAPSULE_KINDS = {"torso": "body", "head": "body"}
+# The capsules of the arm that holds the object (the simulator flags its hand and forearm).
+_OFFERING_ARM = ("right_upper_arm", "right_forearm", "right_hand")
 # The detail codes of the controller's "suspended" events (lissom_controller::SuspendCause).
 _SUSPEND_CAUSES = {
     1: "target lost by vision",

@@ -12,7 +12,7 @@ import numpy.typing as npt
 
 from lissom.robot import Arm
 
-__all__ = ["RobotCapsules", "capsule_distances", "norm", "segment_distances"]
+__all__ = ["RobotCapsules", "capsule_distances", "gripper_capsules_in_flange", "norm", "segment_distances"]
 
 F64 = npt.NDArray[np.float64]
 
@@ -95,6 +95,17 @@ def _clip01(x: F64) -> F64:
     return np.minimum(np.maximum(x, 0.0), 1.0)
 
 
+def gripper_capsules_in_flange(tcp_from_flange_m: float) -> list[tuple[tuple[float, float, float], tuple[float, float, float], float]]:
+    """The gripper as three capsules ``(a, b, radius)`` in the flange frame: the palm across the
+    flange and the two fingers, to 1.5 cm past the tool point (see :mod:`lissom.sim.scene`)."""
+    tip = tcp_from_flange_m + 0.015
+    return [
+        ((0.0, -0.035, 0.015), (0.0, 0.035, 0.015), 0.03),
+        ((0.0, 0.041, 0.045), (0.0, 0.041, tip), 0.016),
+        ((0.0, -0.041, 0.045), (0.0, -0.041, tip), 0.016),
+    ]
+
+
 class RobotCapsules:
     """The arm's collision capsules (from the kinematic model) plus the gripper, in the arm frame.
 
@@ -105,12 +116,7 @@ class RobotCapsules:
     def __init__(self, arm: Arm, tcp_from_flange_m: float) -> None:
         caps = arm.capsules
         flange_index = arm.dofs + 1  # link_poses: links 0..dofs, then the flange
-        tip = tcp_from_flange_m + 0.015
-        gripper = [
-            ((0.0, -0.035, 0.015), (0.0, 0.035, 0.015), 0.03),
-            ((0.0, 0.041, 0.045), (0.0, 0.041, tip), 0.016),
-            ((0.0, -0.041, 0.045), (0.0, -0.041, tip), 0.016),
-        ]
+        gripper = gripper_capsules_in_flange(tcp_from_flange_m)
         self.link_index = np.array([c[0] for c in caps] + [flange_index] * len(gripper), dtype=int)
         a = [np.asarray(c[1], dtype=float) for c in caps] + [np.array(g[0]) for g in gripper]
         b = [np.asarray(c[2], dtype=float) for c in caps] + [np.array(g[1]) for g in gripper]

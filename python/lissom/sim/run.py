@@ -38,6 +38,7 @@ from lissom.sim.drivers import (
     Command,
     Driver,
     Observation,
+    PerceivedPerson,
     PersonCapsules,
     VisionMeasurement,
     make_driver,
@@ -205,10 +206,11 @@ def simulate(
         "min_hand_distance_m": np.zeros(n_cycles),
         "looking_away": np.zeros(n_cycles),
         "grasped": np.zeros(n_cycles, dtype=bool),
+        "contact": np.zeros(n_cycles, dtype=bool),
         "events": [],
     }
     # The log's columns as locals: one store per column and cycle, no dictionary lookups.
-    log_t, log_grasped = log["t_s"], log["grasped"]
+    log_t, log_grasped, log_contact = log["t_s"], log["grasped"], log["contact"]
     log_state, log_mode, log_primitive, log_events = (
         log["state"],
         log["mode"],
@@ -240,6 +242,17 @@ def simulate(
     video = VideoFrames() if record_video else None
     video_period_s = 1.0 / run.video_fps
     next_video_s = 0.0
+
+    # The person's perception: captured every control cycle (a body tracker runs at the
+    # control rate, on the camera's images: none during a dropout), delivered
+    # ``vision.latency_s`` later and stamped with the capture time; the driver gets the newest
+    # delivered one (None before the first), so the controller sees the observation's age.
+    person_queue: list[tuple[float, PerceivedPerson]] = []
+    perceived: PerceivedPerson | None = None
+    vision = scenario.vision
+
+    def person_dropout(t_s: float) -> bool:
+        return any(start <= t_s < end for start, end in vision.dropouts)
 
     prev_q = np.asarray(q_home, dtype=float).copy()
     prev_qd = np.zeros(dofs)
@@ -303,6 +316,26 @@ def simulate(
         grasp_point = center + grasp_point_offset
 
         # ---- the camera: capture what is due (occluded by the other arm and the arm's links) ----
+        if not person_dropout(t):
+            person_queue.append(
+                (
+                    t + vision.latency_s,
+                    PerceivedPerson(
+                        t_s=t,
+                        head=head_in_arm[k].copy(),
+                        gaze=track.gaze[k].copy(),
+                        person=PersonCapsules(
+                            P.CAPSULE_NAMES,
+                            person_a[k].copy(),
+                            person_b[k].copy(),
+                            track.radius_m,
+                            track.offering[k].copy(),
+                        ),
+                    ),
+                )
+            )
+        while person_queue and person_queue[0][0] <= t + 1e-9:
+            perceived = person_queue.pop(0)[1]
         if camera.due(t):
             a0, a1, _ = robot_caps.at(qpos)
             occluder_a[:n_person_occluders] = track.a[k, occluding_rows]
@@ -334,6 +367,7 @@ def simulate(
             ),
             grasped=grasped,
             released=released,
+            perceived=perceived,
         )
         t0 = time.perf_counter_ns()
         c0 = time.thread_time_ns()
@@ -357,6 +391,7 @@ def simulate(
         # The servo (Scene.servo, inlined): position actuators aimed ahead by the velocity lead,
         # plus the model-based feed-forward M qdd_ref + bias.
         ctrl_refs = q_refs + velocity_lead_s * qd_refs
+        steps_in_contact = contact_steps
         for s in range(substeps):
             ctrl[:] = ctrl_refs[s]
             mujoco.mj_mulM(model, data, mass_times_qdd, qdd_refs[s])
@@ -374,6 +409,8 @@ def simulate(
                     in_contact = False
             else:
                 in_contact = False
+        # Whether the robot touched the person in any substep of this cycle.
+        log_contact[k] = contact_steps > steps_in_contact
         # The command is the state at the end of the cycle; start the next cycle from it exactly.
         prev_q, prev_qd, prev_qdd = q_new, qd_new, qdd_new
         t_end = t + cycle_s
