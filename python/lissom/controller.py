@@ -132,17 +132,15 @@ class ControllerConfig:
     ``v_h`` is the capsule's measured speed but never below ISO 13855's ``limb_speed_m_s`` = 2.0
     m/s (hands, arms) or ``body_speed_m_s`` = 1.6 m/s (capsules of kind ``"body"``), ``age`` the
     person observation's age (cycle time minus ``Human.t_s``, the capture time), ``reaction_s``
-    = 0.02 s, ``t_stop`` the brake's duration and ``stop_clearance_m`` = 0.05 m the constant
-    ``C + Z_d + Z_r``. The time law slows down below ``slow_clearance_m`` = 0.25 m of slack.
-    Hand-over: while the tool moves at most ``handover_speed_m_s`` = 0.25 m/s the gripper (the
-    last ``gripper_links`` = 3 links (the wrist), with ``tool_capsules``: ``(a, b, radius)`` in the flange
-    frame) keeps only ``handover_clearance_m`` = 0.01 m from the capsules of kind
-    ``"offering"``; within ``handover_zone_m`` = 0.3 m of them the tool is slowed to that
-    speed. ``measurement_noise_m`` and ``process_noise``
-    configure the object tracker, ``tracker_model`` its motion model (default
-    ``"constant_velocity"``; ``"imm"`` for the bank of :class:`lissom.tracking.PositionTracker`,
-    whose ``process_noise`` is that of its quiet mode). ``planner`` selects the real planner
-    for :meth:`Controller.replan` (:class:`PlannerConfig`); ``None`` has none.
+    = 0.01 s, ``t_stop`` the brake's duration and ``stop_clearance_m`` = 0.05 m the constant
+    ``C + Z_d + Z_r``. The slow-down keeps ``slow_clearance_m`` = 0.03 m of that slack: it
+    limits the joint speeds to those whose brake fits. Hand-over: while the tool moves at most
+    ``handover_speed_m_s`` = 0.25 m/s within ``handover_zone_m`` = 0.45 m of the capsules of
+    kind ``"offering"``, the gripper (the last ``gripper_links`` = 4 links, with
+    ``tool_capsules``: ``(a, b, radius)`` in the flange frame) keeps only
+    ``handover_clearance_m`` = 0.01 m from them and ``stop_clearance_m`` from the body; every
+    other link, and the gripper against the other limbs, keeps the full separation; within the
+    zone the tool is slowed to that speed.
     """
 
     robot: Arm

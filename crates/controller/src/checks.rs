@@ -4,8 +4,7 @@ use lissom_math::{all_finite, Real};
 
 use crate::controller::Controller;
 use crate::events::EventKind;
-use crate::io::{Human, MAX_BODY_CAPSULES};
-use crate::io::{Observation, Status, Vec3};
+use crate::io::{Human, Observation, Status, Vec3};
 use crate::trajectory::JointState;
 
 fn finite3(v: &Vec3) -> bool {
@@ -97,11 +96,11 @@ impl Controller {
         match self.person_before {
             Some((t_before, ref before, n_before)) if human.t_s - t_before >= min_interval_s => {
                 let dt = human.t_s - t_before;
-                for i in 0..MAX_BODY_CAPSULES {
-                    self.person_speed_m_s[i] = if i < n && n == n_before {
+                for (i, (speed, was)) in self.person_speed_m_s.iter_mut().zip(before).enumerate() {
+                    *speed = if i < n && n == n_before {
                         let c = &human.capsules[i];
-                        let a = (c.a_in_base_m - before[i].a_in_base_m).norm();
-                        let b = (c.b_in_base_m - before[i].b_in_base_m).norm();
+                        let a = (c.a_in_base_m - was.a_in_base_m).norm();
+                        let b = (c.b_in_base_m - was.b_in_base_m).norm();
                         a.max(b) / dt
                     } else {
                         0.0

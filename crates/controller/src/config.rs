@@ -73,9 +73,10 @@ pub struct Thresholds {
     /// motion until it could be stopped comes closer than the protective separation distance
     /// (see [`SeparationConfig`]).
     pub stop_clearance_m: Real,
-    /// Separation slack (distance beyond the protective separation distance) below which the
-    /// time law slows down, linearly to `min_speed_factor` at no slack [m]. Slowing shortens
-    /// the stop, which shrinks the distance needed.
+    /// Separation slack (distance beyond the protective separation distance) the slow-down
+    /// keeps in reserve [m]: it slows the motion to the speeds whose brake leaves this much
+    /// (slowing shortens the stop, which shrinks the distance needed); see
+    /// `Controller::separation_speed_factor`.
     pub slow_clearance_m: Real,
     /// Smallest speed factor of a slow-down (suspend goes to 0, slow-down does not).
     pub min_speed_factor: Real,
@@ -124,13 +125,18 @@ pub struct Timeouts {
 /// that far from every capsule.
 ///
 /// The hand-over exception: the gripper (the monitor's last links, see
-/// [`crate::CollisionClearance::gripper_links`]) must reach the object in the offering hand, so
-/// a 2 m/s rule on that hand would forbid the exchange. The offered hand's approach is
-/// consented and slow (ISO/TS 15066 treats such contact-possible hand-over as power and force
-/// limiting), so while the tool moves at most `handover_speed_m_s` the gripper keeps only
-/// `handover_clearance_m` from the capsules of kind [`crate::CapsuleKind::Offering`]; every
-/// other link keeps the full separation from them, and within `handover_zone_m` of them the
-/// controller caps the tool's speed to `handover_speed_m_s`.
+/// [`crate::ClearanceMonitor::gripper_links`]) must reach the object in the offering hand, so
+/// a 2 m/s rule on that hand would forbid the exchange: in the simulated hand-over the grasp
+/// brings the gripper within centimetres of the offering hand and 0.15-0.2 m of the torso,
+/// where the separation at rest alone is `2 m/s * 0.07 s + C`. The offered hand's approach is
+/// consented and slow, and ISO/TS 15066 treats such a contact-possible hand-over as power and
+/// force limiting; so while the tool (flange origin) moves at most `handover_speed_m_s`
+/// within `handover_zone_m` of the offering capsules, the gripper keeps only
+/// `handover_clearance_m` from the capsules of kind [`crate::CapsuleKind::Offering`] and `C`
+/// from those of kind `Body`, and stays under the full separation from every other limb (the
+/// person's other arm). Every other link keeps the full separation from everything, the
+/// offering arm included. Within the zone the controller caps the tool's speed to
+/// `handover_speed_m_s`, so the exception holds through the final approach.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SeparationConfig {
     /// Standard approach speed of a hand or arm close in (ISO 13855: 2.0 m/s for separations
@@ -140,8 +146,8 @@ pub struct SeparationConfig {
     /// [`crate::CapsuleKind::Body`] capsules.
     pub body_speed_m_s: Real,
     /// Reaction time beyond the observation's age and one cycle: the lag of the person's
-    /// estimate (the capsules are used as observed, so only the speed, from two observations,
-    /// lags) and the servo's delay [s].
+    /// estimate (the capsules are used as observed; only the measured speed, differenced over
+    /// a cycle or more, lags) and the servo's delay [s].
     pub reaction_s: Real,
     /// Tool speed at or below which the gripper may approach the offering hand [m/s]
     /// (0.25: ISO 10218-2's reduced speed).
@@ -149,7 +155,8 @@ pub struct SeparationConfig {
     /// Clearance the gripper keeps from the offering hand and forearm in the hand-over [m].
     pub handover_clearance_m: Real,
     /// Within this distance of the offering capsules (from the flange origin to their surface)
-    /// the tool's speed is capped to `handover_speed_m_s` [m].
+    /// the tool's speed is capped to `handover_speed_m_s` and the hand-over exception may hold
+    /// [m] (0.45: the simulated arm's rest pose is 0.3 m from the offered hand).
     pub handover_zone_m: Real,
     /// Two person observations closer in time than this are not differenced for a speed (the
     /// quotient would be noise) [s].
@@ -203,10 +210,10 @@ impl ControllerConfig {
     /// A configuration for `model` at `cycle_s` with the defaults documented on each field's
     /// value here: Cartesian 0.4 m/s, 1 m/s^2, 5 m/s^3 (per axis; gentle next to people, and
     /// well inside what the LWR-IV's derived joint limits can follow at 0.6 m lever arm); speed and
-    /// separation monitoring at 2.0 m/s for limbs and 1.6 m/s for the body (ISO 13855), 20 ms
-    /// reaction beyond the observation's age and one cycle, 5 cm constant separation, slowing
-    /// below 25 cm of slack; hand-over at 0.25 m/s within 30 cm of the offering hand, keeping
-    /// 1 cm from it; torque threshold 15% of each joint's torque limit; target lost
+    /// separation monitoring at 2.0 m/s for limbs and 1.6 m/s for the body (ISO 13855), 10 ms
+    /// reaction beyond the observation's age and one cycle, 5 cm constant separation, 3 cm of
+    /// slack kept by the slow-down (to a factor of 0.05 at least); hand-over at 0.25 m/s within
+    /// 45 cm of the offering arm, keeping 1 cm from it; torque threshold 15% of each joint's torque limit; target lost
     /// after 0.3 s; MaxLoop after 5 s suspended or 30 s in one primitive; arrived within 1 mrad
     /// (about 1 mm at the tool of a 1 m arm), settling at most 2 s.
     pub fn new(model: &RobotModel, cycle_s: Real) -> Self {

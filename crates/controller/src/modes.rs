@@ -174,13 +174,13 @@ impl Controller {
                 let l = &self.config.joint_limits;
                 let qd = &self.guard.state().qd;
                 let mut k: Real = 1.0;
-                for i in 0..self.model.dofs() {
+                for (i, v) in qd.iter().enumerate().take(self.model.dofs()) {
                     let v_allow =
                         brake_speed_rad_s(t_allow_s, l.acceleration_max_rad_s2[i], l.jerk_max_rad_s3[i]);
-                    if qd[i].abs() > v_allow {
-                        k = k.min(k_now * v_allow / qd[i].abs());
-                    } else if qd[i].abs() > 0.0 {
-                        k = k.min((k_now * v_allow / qd[i].abs()).max(k_now));
+                    if v.abs() > v_allow {
+                        k = k.min(k_now * v_allow / v.abs());
+                    } else if v.abs() > 0.0 {
+                        k = k.min((k_now * v_allow / v.abs()).max(k_now));
                     }
                 }
                 (k * 20.0).floor() / 20.0
