@@ -103,6 +103,10 @@ pub struct Controller {
     /// `slow_clearance_m` at that speed, the smaller [s] (for the slow-down).
     pub(crate) separation_person_speed_m_s: Real,
     pub(crate) separation_stop_time_s: Real,
+    /// The same for the joints that move only the gripper's links: its group's alone [s].
+    pub(crate) separation_stop_time_gripper_s: Real,
+    /// Joints `0..this` move the links before the gripper.
+    pub(crate) separation_links_joints: usize,
     /// The scale of the Cartesian modes' joint velocity last cycle (0..=1).
     pub(crate) velocity_scale: Real,
     /// The brake the separation check sweeps (planned every cycle, never run).
@@ -198,6 +202,8 @@ impl Controller {
             offering_distance_m: Real::INFINITY,
             separation_person_speed_m_s: 0.0,
             separation_stop_time_s: Real::INFINITY,
+            separation_stop_time_gripper_s: Real::INFINITY,
+            separation_links_joints: 0,
             velocity_scale: 1.0,
             brake_input,
             brake_plan: Trajectory::new(),

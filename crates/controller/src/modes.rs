@@ -148,7 +148,6 @@ impl Controller {
         }
         let k = match path_s {
             Some((tau_s, end_s)) if self.separation_person_speed_m_s > 0.0 => {
-                let t_allow_s = self.separation_stop_time_s;
                 let l = &self.config.joint_limits;
                 let n = self.model.dofs();
                 let mut k: Real = 1.0;
@@ -156,8 +155,11 @@ impl Controller {
                 for ahead_s in SLOW_DOWN_LOOKAHEAD_S {
                     self.main.sample((tau_s + k_now * ahead_s).min(end_s), &mut sample);
                     for i in 0..n {
-                        let v_allow =
-                            brake_speed_rad_s(t_allow_s, l.acceleration_max_rad_s2[i], l.jerk_max_rad_s3[i]);
+                        let v_allow = brake_speed_rad_s(
+                            self.joint_stop_time_s(i),
+                            l.acceleration_max_rad_s2[i],
+                            l.jerk_max_rad_s3[i],
+                        );
                         let v_path = sample.qd[i].abs();
                         if v_path > v_allow {
                             k = k.min(v_allow / v_path);
@@ -170,13 +172,15 @@ impl Controller {
             _ if self.separation_person_speed_m_s > 0.0 => {
                 // The Cartesian modes: their joint speeds scale about with the factor (it
                 // scales the Cartesian speed limit), so the commanded ones at `k_now` give it.
-                let t_allow_s = self.separation_stop_time_s;
                 let l = &self.config.joint_limits;
                 let qd = &self.guard.state().qd;
                 let mut k: Real = 1.0;
                 for (i, v) in qd.iter().enumerate().take(self.model.dofs()) {
-                    let v_allow =
-                        brake_speed_rad_s(t_allow_s, l.acceleration_max_rad_s2[i], l.jerk_max_rad_s3[i]);
+                    let v_allow = brake_speed_rad_s(
+                        self.joint_stop_time_s(i),
+                        l.acceleration_max_rad_s2[i],
+                        l.jerk_max_rad_s3[i],
+                    );
                     if v.abs() > v_allow {
                         k = k.min(k_now * v_allow / v.abs());
                     } else if v.abs() > 0.0 {
@@ -487,11 +491,20 @@ impl Controller {
         self.guard.track_velocity(&qd[..n], &qdd[..n]).map_err(|_| Status::FaultInternal)
     }
 
+    /// The stop time the separation allows joint `i`: the smaller of both link groups' for the
+    /// joints that move the links before the gripper, the gripper's own for the others [s].
+    fn joint_stop_time_s(&self, i: usize) -> Real {
+        if i < self.separation_links_joints {
+            self.separation_stop_time_s
+        } else {
+            self.separation_stop_time_gripper_s
+        }
+    }
+
     /// The factor (0..=1) that brings every joint speed of `qd` within what can brake in
     /// the stop time the separation allows.
     fn separation_velocity_scale(&self, qd: &[Real]) -> Real {
-        let t_allow_s = self.separation_stop_time_s;
-        if t_allow_s == Real::INFINITY {
+        if self.separation_stop_time_s == Real::INFINITY {
             return 1.0;
         }
         let l = &self.config.joint_limits;
@@ -501,8 +514,11 @@ impl Controller {
             // The guard reaches the scaled speed with some acceleration, whose ramp-down
             // lengthens the brake: the time for it is taken off the allowed stop.
             let ramp_s = 2.0 * qdd[i].abs() / l.jerk_max_rad_s3[i];
-            let v_allow =
-                brake_speed_rad_s(t_allow_s - ramp_s, l.acceleration_max_rad_s2[i], l.jerk_max_rad_s3[i]);
+            let v_allow = brake_speed_rad_s(
+                self.joint_stop_time_s(i) - ramp_s,
+                l.acceleration_max_rad_s2[i],
+                l.jerk_max_rad_s3[i],
+            );
             if v.abs() > v_allow {
                 scale = scale.min(v_allow / v.abs());
             }

@@ -117,6 +117,7 @@ impl Controller {
         self.separation_slack_m = Real::INFINITY;
         self.handover_slack_m = Real::INFINITY;
         self.separation_stop_time_s = Real::INFINITY;
+        self.separation_stop_time_gripper_s = Real::INFINITY;
         self.offering_distance_m = Real::INFINITY;
         let Some(person) = self.person else { return };
         let n = self.model.dofs();
@@ -142,7 +143,8 @@ impl Controller {
         let links = self.model.links().len();
         let first_gripper_link = links.saturating_sub(self.monitor.gripper_links());
         let mut links_brake_s: Real = 0.0;
-        for j in 0..first_gripper_link.saturating_sub(1).min(n) {
+        self.separation_links_joints = first_gripper_link.saturating_sub(1).min(n);
+        for j in 0..self.separation_links_joints {
             links_brake_s = links_brake_s.max(self.brake_plan.profile(j).duration());
         }
         let reaction_s = age_s + sep.reaction_s + dt;
@@ -197,11 +199,11 @@ impl Controller {
         self.separation_slack_m = slack_links.min(slack_gripper);
         let v_h = self.separation_person_speed_m_s;
         let reserve_m = self.config.thresholds.slow_clearance_m;
-        self.separation_stop_time_s = if v_h > 0.0 {
-            (links_brake_s + (slack_links - reserve_m) / v_h).min(brake_s + (slack_gripper - reserve_m) / v_h)
-        } else {
-            Real::INFINITY
-        };
+        if v_h > 0.0 {
+            self.separation_stop_time_gripper_s = brake_s + (slack_gripper - reserve_m) / v_h;
+            self.separation_stop_time_s =
+                (links_brake_s + (slack_links - reserve_m) / v_h).min(self.separation_stop_time_gripper_s);
+        }
         self.handover_slack_m = if handover {
             self.monitor.separation_slack_m(&self.model, &mut motion, horizon_s, &plain)
         } else {

@@ -20,7 +20,7 @@ fn full_speed_run(config: ControllerConfig, person_near: bool, cycles: usize) ->
     let main =
         JointTrajectory::through_waypoints(&[&Q0[..], &QB[..]], &config.joint_limits, 1.0).expect("plan");
     let tool_end = flange_in_base(&QB);
-    let mut h = person(0.0, tool_end.x + 1.45, tool_end + Vec3::new(1.2, 0.1, 0.0));
+    let mut h = person(0.0, tool_end.x + 1.85, tool_end + Vec3::new(1.6, 0.1, 0.0));
     h.looking = Some(true);
     let human = |run: &Run, h: &mut Human| {
         h.t_s = run.t_s();
@@ -45,7 +45,9 @@ fn distance_to_goal(q: &[Real; 7]) -> Real {
 }
 
 fn check_done_on_arrival(person_near: bool) {
-    let config = config();
+    let mut config = config();
+    // A large reserve of separation slack: the slow-down starts well before a stop would.
+    config.thresholds.slow_clearance_m = 0.4;
     let mut run = full_speed_run(config, person_near, 1000);
     let done = run.first(0, |r| r.state == SupervisorState::Done).expect("done");
     if person_near {
