@@ -194,7 +194,12 @@ class Human:
             "gaze": np.asarray(self.gaze, float),
             "shoulder": np.asarray(self.shoulder, float),
             "capsules": [
-                (np.asarray(c[0], float), np.asarray(c[1], float), float(c[2]), str(c[3]) if len(c) > 3 else "limb")
+                (
+                    np.asarray(c[0], float),
+                    np.asarray(c[1], float),
+                    float(c[2]),
+                    str(c[3]) if len(c) > 3 else "limb",
+                )
                 for c in self.capsules
             ],
             "looking": self.looking,
@@ -222,7 +227,8 @@ class Observation:
 class Controller:
     """The controller. ``step(observation) -> ControllerCommand`` (``q``, ``qd``, ``qdd``,
     ``status``, ``status_code``, ``state``, ``mode``, ``primitive``, ``last_event``,
-    ``speed_factor``, ``clearance_m``, ``separation_slack_m``, ``handover_slack_m``, ``replan_requested``, ``target``, ``step_ns``)."""
+    ``speed_factor``, ``clearance_m``, ``separation_slack_m``, ``handover_slack_m``,
+    ``replan_requested``, ``target``, ``step_ns``)."""
 
     def __init__(self, config: ControllerConfig) -> None:
         c = config
@@ -251,7 +257,10 @@ class Controller:
             handover_zone_m=c.handover_zone_m,
             tool_capsules=None
             if c.tool_capsules is None
-            else [(np.asarray(a, float).tolist(), np.asarray(b, float).tolist(), float(r)) for a, b, r in c.tool_capsules],
+            else [
+                (np.asarray(a, float).tolist(), np.asarray(b, float).tolist(), float(r))
+                for a, b, r in c.tool_capsules
+            ],
             gripper_links=c.gripper_links,
         )
         if c.planner is not None:

@@ -242,6 +242,9 @@ impl Robot {
 
     fn step(&mut self, human: &Human, tau: &[Real; 7], plan: Option<PlanUpdate<'_>>) -> Status {
         let (q, qd) = (self.q, self.qd);
+        // The person is seen every cycle (speed and separation monitoring ages an observation
+        // from its capture time: a person seen once would soon stop the arm).
+        let human = &Human { t_s: self.t_s(), ..*human };
         let obs = Observation {
             t_s: self.t_s(),
             q_rad: &q,

@@ -95,7 +95,9 @@ def _clip01(x: F64) -> F64:
     return np.minimum(np.maximum(x, 0.0), 1.0)
 
 
-def gripper_capsules_in_flange(tcp_from_flange_m: float) -> list[tuple[tuple[float, float, float], tuple[float, float, float], float]]:
+def gripper_capsules_in_flange(
+    tcp_from_flange_m: float,
+) -> list[tuple[tuple[float, float, float], tuple[float, float, float], float]]:
     """The gripper as three capsules ``(a, b, radius)`` in the flange frame: the palm across the
     flange and the two fingers, to 1.5 cm past the tool point (see :mod:`lissom.sim.scene`)."""
     tip = tcp_from_flange_m + 0.015
