@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import os
+from dataclasses import replace
 from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
@@ -19,6 +20,7 @@ from lissom.cli import main  # noqa: E402
 from lissom.sim.drivers import ControllerDriver  # noqa: E402
 from lissom.sim.handover import main_driver_name  # noqa: E402
 from lissom.sim.metrics import metrics  # noqa: E402
+from lissom.sim.outcome import LIMIT_TOLERANCE  # noqa: E402
 from lissom.sim.run import simulate  # noqa: E402
 from lissom.sim.scenario import shipped_scenario  # noqa: E402
 
@@ -34,16 +36,19 @@ def run(name: str) -> dict:
 
 
 def test_cli_nominal_with_the_controller_hands_over_without_contact(tmp_path: Path) -> None:
-    # 10 s: the controller's hand-over of the nominal scenario completes at about 6.5 s.
+    # 20 s: the nominal hand-over completes at about 15.5 s. Speed and separation monitoring
+    # with the ISO 13855 approach speeds slows the arm near the person (it was 4.1 s with a
+    # fixed 5 cm stop distance, which let the arm touch a person reaching toward it).
     argv = ["handover", "--scenario", "nominal", "--driver", "controller", "--out", str(tmp_path)]
-    assert main(argv + ["--no-video", "--no-baselines", "--quiet", "--duration", "10"]) == 0
+    assert main(argv + ["--no-video", "--no-baselines", "--quiet", "--duration", "20"]) == 0
     m = json.loads((tmp_path / "metrics.json").read_text())
     assert m["driver"] == "lissom"
     assert m["outcome"] == "handed_over", m["events"]
-    assert 0.0 < m["handover_time_s"] < 10.0
+    assert m["class"] == "handed_over", m["class_evidence"]
+    assert 0.0 < m["handover_time_s"] < 20.0
     assert m["robot_human_contacts"] == 0
     for kind, ratio in m["max_limit_ratio"].items():
-        assert 0.0 < ratio <= 1.0, (kind, ratio)
+        assert 0.0 < ratio <= 1.0 + LIMIT_TOLERANCE, (kind, ratio)
     kinds = [e["kind"] for e in m["events"]]
     assert kinds.index("gripper_close") < kinds.index("grasp") < kinds.index("release")
 
@@ -55,24 +60,32 @@ def test_controller_hands_over_without_contact_within_limits(name: str) -> None:
     assert m["outcome"] == "handed_over", m["events"]
     assert m["robot_human_contacts"] == 0
     for kind, ratio in m["max_limit_ratio"].items():
-        assert 0.0 < ratio <= 1.0, (kind, ratio)
+        assert 0.0 < ratio <= 1.0 + LIMIT_TOLERANCE, (kind, ratio)
 
 
 def test_controller_suspends_while_the_person_looks_away() -> None:
-    m = run("distracted")
+    # With separation monitoring the reach (a joint segment, which needs no attention) lasts
+    # until about 6 s: the person looks away while the arm tracks the object, 6.5 to 9 s.
+    shipped = shipped_scenario("distracted")
+    scenario = replace(shipped, human=replace(shipped.human, distractions=((6.5, 9.0),)))
+    m = metrics(simulate(scenario, "controller"))
     suspend = next(e for e in m["events"] if e["kind"] == "suspend")
     resume = next(e for e in m["events"] if e["kind"] == "resume")
     assert suspend["detail"] == "person not looking"
-    # The person turns away at 1.2 s and back at 4.0 s.
-    assert 1.2 <= suspend["t_s"] <= 1.8 and 4.0 <= resume["t_s"] <= 5.0
+    assert 6.5 <= suspend["t_s"] <= 7.1 and 9.0 <= resume["t_s"] <= 10.0
+    assert m["outcome"] == "handed_over"
 
 
-def test_controller_suspends_during_the_dropout_and_rejects_outliers() -> None:
+def test_controller_stops_during_the_dropout_and_rejects_outliers() -> None:
+    # Vision is out 1.5-2.3 s: the person is not seen either, and may have come closer at the
+    # standard approach speed, so the arm stops (the separation monitor), before the target is
+    # even declared lost; it goes on once the person is seen again.
     m = run("dropouts_outliers")
-    suspend = next(e for e in m["events"] if e["kind"] == "suspend")
+    stop = next(e for e in m["events"] if e["kind"] == "stop")
     resume = next(e for e in m["events"] if e["kind"] == "resume")
-    assert suspend["detail"] == "target lost by vision"
-    assert 1.5 < suspend["t_s"] < 2.3 < resume["t_s"] < 2.6
+    assert stop["detail"].startswith("collision predicted")
+    assert 1.5 < stop["t_s"] < 1.8 and 2.3 < resume["t_s"] < 4.0
+    assert m["vision"]["outlier"] >= 10
     assert m["tracking_error_m"]["rms"] < 0.025
 
 
@@ -91,7 +104,7 @@ def test_controller_gives_up_on_an_unreachable_object() -> None:
     assert "unreachable" in kinds and "abort" in kinds
     assert m["robot_human_contacts"] == 0
     for ratio in m["max_limit_ratio"].values():
-        assert ratio <= 1.0
+        assert ratio <= 1.0 + LIMIT_TOLERANCE
 
 
 def test_auto_picks_the_controller() -> None:

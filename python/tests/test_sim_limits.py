@@ -26,10 +26,10 @@ REGRESSIONS = sorted((Path(__file__).parent / "data" / "campaign_regressions").g
 def test_a_campaign_regression_keeps_every_commanded_joint_limit(path: Path) -> None:
     result = simulate(load_scenario(path), "lissom")
     ratios = limit_ratios(result)
-    # Each run reaches target tracking and drives a joint to a limit (what it is about), not
-    # a quiet run far from them.
-    assert "approach" in set(result.log["primitive"])
-    assert max(ratios["velocity"], ratios["position"]) > 0.99, ratios
+    # Before speed and separation monitoring these runs drove a joint to (and past) its limit;
+    # now the person nearby keeps the arm slow, so they hold the floor without pressing it.
+    # The guard's own tests drive joints to their limits directly (crates/controller/tests/
+    # limits.rs, guard_position_limits.rs, fuzz_step.rs).
     for name, ratio in ratios.items():
         assert ratio <= 1.0 + LIMIT_TOLERANCE, f"{name}: {ratio!r}"
     assert classify(result)[0] not in ("limit_breach", "crash")

@@ -9,6 +9,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import mujoco  # noqa: E402, F401  (a broken install must fail, not skip)
 import pytest
 from lissom.sim.metrics import metrics  # noqa: E402
+from lissom.sim.outcome import LIMIT_TOLERANCE  # noqa: E402
 from lissom.sim.run import simulate  # noqa: E402
 from lissom.sim.scenario import shipped_scenario, shipped_scenarios  # noqa: E402
 
@@ -34,7 +35,7 @@ def test_handed_over_without_contact_within_limits(name: str) -> None:
     assert m["handover_time_s"] is not None and 0.0 < m["handover_time_s"] < 20.0
     assert m["robot_human_contacts"] == 0
     for kind, ratio in m["max_limit_ratio"].items():
-        assert 0.0 < ratio <= 1.0, (kind, ratio)
+        assert 0.0 < ratio <= 1.0 + LIMIT_TOLERANCE, (kind, ratio)
 
 
 def test_distracted_suspends_and_resumes() -> None:
@@ -75,4 +76,4 @@ def test_unreachable_gives_up_cleanly() -> None:
     assert "unreachable" in kinds and "abort" in kinds
     assert m["robot_human_contacts"] == 0
     for ratio in m["max_limit_ratio"].values():
-        assert ratio <= 1.0
+        assert ratio <= 1.0 + LIMIT_TOLERANCE

@@ -67,10 +67,16 @@ pub struct CartesianLimits {
 pub struct Thresholds {
     /// External torque per joint above which the arm stops (collision detected) [N m].
     pub external_torque_n_m: [Real; MAX_JOINTS],
-    /// Predicted clearance (arm to human or obstacle) below which the arm stops [m].
+    /// Speed and separation monitoring's constant term `C + Z_d + Z_r` (ISO/TS 15066): the
+    /// separation from every person capsule kept even when nothing moves (intrusion distance
+    /// plus the position uncertainties of the person and the arm) [m]. The arm stops when its
+    /// motion until it could be stopped comes closer than the protective separation distance
+    /// (see [`SeparationConfig`]).
     pub stop_clearance_m: Real,
-    /// Clearance below which the time law slows down, linearly to `min_speed_factor` at
-    /// `stop_clearance_m` [m].
+    /// Separation slack (distance beyond the protective separation distance) the slow-down
+    /// keeps in reserve [m]: it slows the motion to the speeds whose brake leaves this much
+    /// (slowing shortens the stop, which shrinks the distance needed); see
+    /// `Controller::separation_speed_factor`.
     pub slow_clearance_m: Real,
     /// Smallest speed factor of a slow-down (suspend goes to 0, slow-down does not).
     pub min_speed_factor: Real,
@@ -109,6 +115,54 @@ pub struct Timeouts {
     pub settle_timeout_s: Real,
 }
 
+/// Speed and separation monitoring (ISO/TS 15066): the protective separation distance from
+/// each person capsule is `v_h * (age + reaction_s + cycle_s + t_stop) + C`, where `v_h` is the
+/// capsule's speed (measured by differencing successive person observations, never below its
+/// standard approach speed), `age` the observation's age (the cycle's time minus the
+/// [`crate::Human`]'s capture time: vision latency and any dropout), `t_stop` the duration of the
+/// guard's fastest brake from the commanded state one cycle ahead, and `C` is
+/// [`Thresholds::stop_clearance_m`]. The arm's swept volume over that cycle and brake must stay
+/// that far from every capsule.
+///
+/// The hand-over exception: the gripper (the monitor's last links, see
+/// [`crate::ClearanceMonitor::gripper_links`]) must reach the object in the offering hand, so
+/// a 2 m/s rule on that hand would forbid the exchange: in the simulated hand-over the grasp
+/// brings the gripper within centimetres of the offering hand and 0.15-0.2 m of the torso,
+/// where the separation at rest alone is `2 m/s * 0.07 s + C`. The offered hand's approach is
+/// consented and slow, and ISO/TS 15066 treats such a contact-possible hand-over as power and
+/// force limiting; so while the tool (flange origin) moves at most `handover_speed_m_s`
+/// within `handover_zone_m` of the offering capsules, the gripper keeps only
+/// `handover_clearance_m` from the capsules of kind [`crate::CapsuleKind::Offering`] and `C`
+/// from those of kind `Body`, and stays under the full separation from every other limb (the
+/// person's other arm). Every other link keeps the full separation from everything, the
+/// offering arm included. Within the zone the controller caps the tool's speed to
+/// `handover_speed_m_s`, so the exception holds through the final approach.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SeparationConfig {
+    /// Standard approach speed of a hand or arm close in (ISO 13855: 2.0 m/s for separations
+    /// up to 0.5 m) [m/s], for [`crate::CapsuleKind::Limb`] and `Offering` capsules.
+    pub limb_speed_m_s: Real,
+    /// Standard approach speed of the body (ISO 13855: 1.6 m/s) [m/s], for
+    /// [`crate::CapsuleKind::Body`] capsules.
+    pub body_speed_m_s: Real,
+    /// Reaction time beyond the observation's age and one cycle: the lag of the person's
+    /// estimate (the capsules are used as observed; only the measured speed, differenced over
+    /// a cycle or more, lags) and the servo's delay [s].
+    pub reaction_s: Real,
+    /// Tool speed at or below which the gripper may approach the offering hand [m/s]
+    /// (0.25: ISO 10218-2's reduced speed).
+    pub handover_speed_m_s: Real,
+    /// Clearance the gripper keeps from the offering hand and forearm in the hand-over [m].
+    pub handover_clearance_m: Real,
+    /// Within this distance of the offering capsules (from the flange origin to their surface)
+    /// the tool's speed is capped to `handover_speed_m_s` and the hand-over exception may hold
+    /// [m] (0.45: the simulated arm's rest pose is 0.3 m from the offered hand).
+    pub handover_zone_m: Real,
+    /// Two person observations closer in time than this are not differenced for a speed (the
+    /// quotient would be noise) [s].
+    pub speed_min_interval_s: Real,
+}
+
 /// Limits of the speed factor `k = ds/dt` of the time law.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TimeLawLimits {
@@ -136,6 +190,8 @@ pub struct ControllerConfig {
     pub thresholds: Thresholds,
     /// Timeouts.
     pub timeouts: Timeouts,
+    /// Speed and separation monitoring.
+    pub separation: SeparationConfig,
     /// Speed-factor limits.
     pub time_law: TimeLawLimits,
     /// Cost maps.
@@ -153,8 +209,11 @@ pub struct ControllerConfig {
 impl ControllerConfig {
     /// A configuration for `model` at `cycle_s` with the defaults documented on each field's
     /// value here: Cartesian 0.4 m/s, 1 m/s^2, 5 m/s^3 (per axis; gentle next to people, and
-    /// well inside what the LWR-IV's derived joint limits can follow at 0.6 m lever arm); stop below 5 cm predicted clearance,
-    /// slow down below 30 cm; torque threshold 15% of each joint's torque limit; target lost
+    /// well inside what the LWR-IV's derived joint limits can follow at 0.6 m lever arm); speed and
+    /// separation monitoring at 2.0 m/s for limbs and 1.6 m/s for the body (ISO 13855), 10 ms
+    /// reaction beyond the observation's age and one cycle, 5 cm constant separation, 3 cm of
+    /// slack kept by the slow-down (to a factor of 0.05 at least); hand-over at 0.25 m/s within
+    /// 45 cm of the offering arm, keeping 1 cm from it; torque threshold 15% of each joint's torque limit; target lost
     /// after 0.3 s; MaxLoop after 5 s suspended or 30 s in one primitive; arrived within 1 mrad
     /// (about 1 mm at the tool of a 1 m arm), settling at most 2 s.
     pub fn new(model: &RobotModel, cycle_s: Real) -> Self {
@@ -178,8 +237,8 @@ impl ControllerConfig {
             thresholds: Thresholds {
                 external_torque_n_m: torque,
                 stop_clearance_m: 0.05,
-                slow_clearance_m: 0.30,
-                min_speed_factor: 0.3,
+                slow_clearance_m: 0.03,
+                min_speed_factor: 0.05,
                 reach_fraction: 0.95,
                 plan_start_tolerance_rad: 0.05,
                 following_error_max_rad: 0.2,
@@ -192,6 +251,15 @@ impl ControllerConfig {
                 max_primitive_s: 30.0,
                 stop_recovery_s: 1.0,
                 settle_timeout_s: 2.0,
+            },
+            separation: SeparationConfig {
+                limb_speed_m_s: 2.0,
+                body_speed_m_s: 1.6,
+                reaction_s: 0.01,
+                handover_speed_m_s: 0.25,
+                handover_clearance_m: 0.01,
+                handover_zone_m: 0.45,
+                speed_min_interval_s: 0.02,
             },
             time_law: TimeLawLimits { rate_change_max_per_s: 2.0, rate_jerk_max_per_s2: 20.0 },
             costs: CostConfig::default_human(),
@@ -239,12 +307,22 @@ impl ControllerConfig {
         positive("cartesian.angular_velocity_max_rad_s", self.cartesian.angular_velocity_max_rad_s)?;
         let t = &self.thresholds;
         positive("thresholds.stop_clearance_m", t.stop_clearance_m)?;
-        if !(t.slow_clearance_m > t.stop_clearance_m) {
-            return Err(ConfigError::Range {
-                field: "thresholds.slow_clearance_m",
-                value: t.slow_clearance_m,
-            });
-        }
+        positive("thresholds.slow_clearance_m", t.slow_clearance_m)?;
+        let s = &self.separation;
+        positive("separation.limb_speed_m_s", s.limb_speed_m_s)?;
+        positive("separation.body_speed_m_s", s.body_speed_m_s)?;
+        positive("separation.handover_speed_m_s", s.handover_speed_m_s)?;
+        let non_negative = |field: &'static str, value: Real| {
+            if value.is_finite() && value >= 0.0 {
+                Ok(())
+            } else {
+                Err(ConfigError::Range { field, value })
+            }
+        };
+        non_negative("separation.reaction_s", s.reaction_s)?;
+        non_negative("separation.handover_clearance_m", s.handover_clearance_m)?;
+        non_negative("separation.handover_zone_m", s.handover_zone_m)?;
+        non_negative("separation.speed_min_interval_s", s.speed_min_interval_s)?;
         if !(t.min_speed_factor > 0.0 && t.min_speed_factor <= 1.0) {
             return Err(ConfigError::Range {
                 field: "thresholds.min_speed_factor",

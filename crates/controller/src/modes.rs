@@ -28,6 +28,25 @@ use crate::switch::apply_time_law;
 /// A Cartesian reference further than this from the tool restarts from the tool's state [m].
 const CART_RESYNC_M: Real = 0.05;
 
+/// Times ahead of now at which the slow-down checks the path's joint speeds [s]: a plan that
+/// accelerates must be slowed before its speed makes the stop too long (the time law needs
+/// about 0.2 s to change the factor by 0.3).
+const SLOW_DOWN_LOOKAHEAD_S: [Real; 4] = [0.0, 0.1, 0.2, 0.4];
+
+/// The largest speed a joint at rest acceleration brakes from within `t_s` at acceleration
+/// limit `a` and jerk limit `j` (two jerk ramps, with a constant-deceleration phase once `t_s`
+/// exceeds `2 a / j`) [rad/s].
+fn brake_speed_rad_s(t_s: Real, a: Real, j: Real) -> Real {
+    if !(t_s > 0.0) {
+        return 0.0;
+    }
+    if t_s <= 2.0 * a / j {
+        j * t_s * t_s / 4.0
+    } else {
+        a * (t_s - a / j)
+    }
+}
+
 /// Position, velocity and acceleration of the flange origin, and its orientation.
 #[derive(Debug, Clone, Copy)]
 struct ToolState {
@@ -81,24 +100,129 @@ impl Controller {
         matches!(self.active_primitive().map(|i| self.primitives[i].segment), Some(Segment::Joint { .. }))
     }
 
-    /// Slow-down near the person: the speed factor falls linearly from 1 at
-    /// `slow_clearance_m` to `min_speed_factor` at `stop_clearance_m`. Frozen while a switch is
-    /// pending, so that the predicted state at the switch stays true.
+    /// Slow-down near the person, on the separation slack: the speed factor falls linearly
+    /// from 1 at `slow_clearance_m` of slack to `min_speed_factor` at none (slower, the arm
+    /// stops sooner and needs less separation); within `handover_zone_m` of the offering hand
+    /// it is also capped so that the tool moves at most `handover_speed_m_s` (the hand-over
+    /// rule, see [`crate::SeparationConfig`]). Frozen while a switch is pending, so that the
+    /// predicted state at the switch stays true.
     fn update_speed_target(&mut self, t_s: Real) {
         if self.pending.is_some() {
             return;
         }
-        let th = &self.config.thresholds;
-        let x = ((self.clearance_m - th.stop_clearance_m) / (th.slow_clearance_m - th.stop_clearance_m))
-            .clamp(0.0, 1.0);
-        let k = th.min_speed_factor + (1.0 - th.min_speed_factor) * x;
-        // Quantized to 5% so that noise in the clearance does not re-plan the law every cycle.
-        let k = ((k * 20.0).ceil() / 20.0).min(1.0);
+        let path_s = match self.active_primitive().map(|i| self.primitives[i].segment) {
+            Some(Segment::Joint { t_start_s, t_end_s }) => Some((t_start_s + self.law.state().0, t_end_s)),
+            _ => None,
+        };
+        let mut k = self.separation_speed_factor(path_s);
+        if self.offering_distance_m < self.config.separation.handover_zone_m {
+            let cap = self.handover_speed_factor();
+            // Rounded down: the cap is a limit, not a target.
+            k = k.min(((cap * 20.0).floor() / 20.0).max(0.05));
+        }
         if (k - self.speed_target).abs() > 1e-9 {
             self.speed_target = k;
             self.log.push(t_s, EventKind::SpeedFactor, (k * 100.0).round() as i32);
         }
         let _ = self.law.set_target(self.speed_target);
+    }
+
+    /// The slow-down's speed factor from the separation, quantized to 5% so that noise does
+    /// not re-plan the law every cycle. On a joint segment (`path_s`: the path time now) it is
+    /// predicted: the stop time the slack allows, `t_brake + (slack - slow_clearance_m) / v_h`
+    /// (slower, the brake is shorter and the person covers less ground meanwhile), gives each
+    /// joint the speed it may brake from in that time, and the factor keeps the path's joint
+    /// speeds here and a little ahead within those. In the Cartesian modes the commanded joint
+    /// speeds at the present factor stand for the path's.
+    pub(crate) fn separation_speed_factor(&self, path_s: Option<(Real, Real)>) -> Real {
+        // The lookahead is in real time: at factor k the path advances k times as fast.
+        let k_now = self.law.state().1.max(self.config.thresholds.min_speed_factor);
+        self.separation_speed_factor_at(path_s, k_now)
+    }
+
+    pub(crate) fn separation_speed_factor_at(&self, path_s: Option<(Real, Real)>, k_now: Real) -> Real {
+        let th = &self.config.thresholds;
+        let slack = self.separation_slack_m;
+        if slack == Real::INFINITY {
+            return 1.0;
+        }
+        let k = match path_s {
+            Some((tau_s, end_s)) if self.separation_person_speed_m_s > 0.0 => {
+                let l = &self.config.joint_limits;
+                let n = self.model.dofs();
+                let mut k: Real = 1.0;
+                let mut sample = self.reference;
+                for ahead_s in SLOW_DOWN_LOOKAHEAD_S {
+                    self.main.sample((tau_s + k_now * ahead_s).min(end_s), &mut sample);
+                    for i in 0..n {
+                        let v_allow = brake_speed_rad_s(
+                            self.joint_stop_time_s(i),
+                            l.acceleration_max_rad_s2[i],
+                            l.jerk_max_rad_s3[i],
+                        );
+                        let v_path = sample.qd[i].abs();
+                        if v_path > v_allow {
+                            k = k.min(v_allow / v_path);
+                        }
+                    }
+                }
+                // Rounded down: the factor is a limit here.
+                (k * 20.0).floor() / 20.0
+            }
+            _ if self.separation_person_speed_m_s > 0.0 => {
+                // The Cartesian modes: their joint speeds scale about with the factor (it
+                // scales the Cartesian speed limit), so the commanded ones at `k_now` give it.
+                let l = &self.config.joint_limits;
+                let qd = &self.guard.state().qd;
+                let mut k: Real = 1.0;
+                for (i, v) in qd.iter().enumerate().take(self.model.dofs()) {
+                    let v_allow = brake_speed_rad_s(
+                        self.joint_stop_time_s(i),
+                        l.acceleration_max_rad_s2[i],
+                        l.jerk_max_rad_s3[i],
+                    );
+                    if v.abs() > v_allow {
+                        k = k.min(k_now * v_allow / v.abs());
+                    } else if v.abs() > 0.0 {
+                        k = k.min((k_now * v_allow / v.abs()).max(k_now));
+                    }
+                }
+                (k * 20.0).floor() / 20.0
+            }
+            _ => 1.0,
+        };
+        k.clamp(th.min_speed_factor, 1.0)
+    }
+
+    /// The speed factor at which the tool moves at `handover_speed_m_s`: on a joint segment
+    /// from the path's tool speed here at factor 1, in the Cartesian modes from their speed
+    /// limit per axis.
+    fn handover_speed_factor(&mut self) -> Real {
+        let v_hand = self.config.separation.handover_speed_m_s;
+        let Some(index) = self.active_primitive() else { return 1.0 };
+        let v_path = match self.primitives[index].segment {
+            Segment::Joint { t_start_s, t_end_s } => {
+                let (s, _, _) = self.law.state();
+                let mut sample = self.reference;
+                self.main.sample((t_start_s + s).min(t_end_s), &mut sample);
+                let n = self.model.dofs();
+                let q = self.guard.state().q;
+                if self.model.jacobian(&q[..n], &mut self.jacobian).is_err() {
+                    return self.config.thresholds.min_speed_factor;
+                }
+                let mut v = Vec3::zeros();
+                for i in 0..n {
+                    v += self.jacobian.fixed_view::<3, 1>(0, i) * sample.qd[i];
+                }
+                v.norm()
+            }
+            Segment::Target { .. } | Segment::Cartesian { .. } => self.config.cartesian.velocity_max_m_s,
+        };
+        if v_path > v_hand {
+            v_hand / v_path
+        } else {
+            1.0
+        }
     }
 
     /// Run the active primitive for one cycle and check its stop condition.
@@ -351,6 +475,54 @@ impl Controller {
         self.ik
             .joint_acceleration(&self.model, &state.q[..n], &state.qd[..n], &acceleration, &mut qdd[..n])
             .map_err(fail)?;
+        // Speed and separation: the joint speeds the separation allows to brake from (the
+        // feedback and the null-space motion do not scale with the speed factor, so the
+        // Cartesian modes are limited here too), the whole velocity scaled to keep its
+        // direction.
+        // Rising at most at the time law's rate (falling at once): a scale that jumps back up
+        // makes the guard accelerate, which lengthens the brake and takes the slack away.
+        let rise = self.config.time_law.rate_change_max_per_s * self.config.cycle_s;
+        let scale = self.separation_velocity_scale(&qd[..n]).min(self.velocity_scale + rise);
+        self.velocity_scale = scale;
+        for i in 0..n {
+            qd[i] *= scale;
+            qdd[i] *= scale;
+        }
         self.guard.track_velocity(&qd[..n], &qdd[..n]).map_err(|_| Status::FaultInternal)
+    }
+
+    /// The stop time the separation allows joint `i`: the smaller of both link groups' for the
+    /// joints that move the links before the gripper, the gripper's own for the others [s].
+    fn joint_stop_time_s(&self, i: usize) -> Real {
+        if i < self.separation_links_joints {
+            self.separation_stop_time_s
+        } else {
+            self.separation_stop_time_gripper_s
+        }
+    }
+
+    /// The factor (0..=1) that brings every joint speed of `qd` within what can brake in
+    /// the stop time the separation allows.
+    fn separation_velocity_scale(&self, qd: &[Real]) -> Real {
+        if self.separation_stop_time_s == Real::INFINITY {
+            return 1.0;
+        }
+        let l = &self.config.joint_limits;
+        let qdd = &self.guard.state().qdd;
+        let mut scale: Real = 1.0;
+        for (i, v) in qd.iter().enumerate() {
+            // The guard reaches the scaled speed with some acceleration, whose ramp-down
+            // lengthens the brake: the time for it is taken off the allowed stop.
+            let ramp_s = 2.0 * qdd[i].abs() / l.jerk_max_rad_s3[i];
+            let v_allow = brake_speed_rad_s(
+                self.joint_stop_time_s(i) - ramp_s,
+                l.acceleration_max_rad_s2[i],
+                l.jerk_max_rad_s3[i],
+            );
+            if v.abs() > v_allow {
+                scale = scale.min(v_allow / v.abs());
+            }
+        }
+        scale
     }
 }

@@ -7,10 +7,12 @@ use lissom_math::Real;
 
 use crate::controller::Controller;
 use crate::events::{EventKind, ReplanCause, SuspendCause};
-use crate::io::{Observation, Status, Vec3};
+use crate::io::{CapsuleKind, Observation, Status, Vec3, MAX_BODY_CAPSULES};
+use crate::monitor::CapsuleGrowth;
 use crate::primitive::{ControlPrimitive, Segment, TaskFrame};
 use crate::supervisor::{SupervisorState, Trigger};
 use crate::trajectory::JointState;
+use lissom_otg::{plan, ControlInterface, Synchronization};
 
 /// A target point and its velocity in the base frame.
 #[derive(Debug, Clone, Copy)]
@@ -27,7 +29,7 @@ impl Controller {
         t_s: Real,
         plan_accepted: bool,
     ) -> Option<Trigger> {
-        self.update_clearance();
+        self.update_separation(t_s);
         let mut torque_joint = None;
         if let Some(tau) = obs.tau_ext_n_m {
             for (i, value) in tau.iter().enumerate() {
@@ -39,7 +41,7 @@ impl Controller {
         }
         let stop = if torque_joint.is_some() {
             Some(Status::StopExternalTorque)
-        } else if self.clearance_m < self.config.thresholds.stop_clearance_m {
+        } else if !(self.separation_slack_m >= 0.0 && self.handover_slack_m >= 0.0) {
             Some(Status::StopCollisionPredicted)
         } else {
             None
@@ -105,36 +107,146 @@ impl Controller {
         }
     }
 
-    /// Smallest clearance now and over the next stopping horizon.
-    fn update_clearance(&mut self) {
-        if !self.maps.present() {
-            self.clearance_m = Real::INFINITY;
-            return;
-        }
+    /// Speed and separation monitoring (ISO/TS 15066, see [`crate::SeparationConfig`]): the
+    /// arm's motion if it continues one cycle and then brakes at the full limits, swept against
+    /// the person's capsules each grown by `v_h * (age + reaction + cycle + t_stop) + C`. Sets
+    /// `separation_slack_m` (below 0: stop), `clearance_m` (the distance now) and
+    /// `offering_distance_m`.
+    fn update_separation(&mut self, t_s: Real) {
+        self.clearance_m = Real::INFINITY;
+        self.separation_slack_m = Real::INFINITY;
+        self.handover_slack_m = Real::INFINITY;
+        self.separation_stop_time_s = Real::INFINITY;
+        self.separation_stop_time_gripper_s = Real::INFINITY;
+        self.offering_distance_m = Real::INFINITY;
+        let Some(person) = self.person else { return };
         let n = self.model.dofs();
+        let dt = self.config.cycle_s;
         let now = *self.guard.state();
-        let horizon_s = self.guard.stop_time_s(1.0).max(0.2) + self.config.cycle_s;
+        self.clearance_m = self.monitor.clearance_m(&self.model, &now.q[..n]);
+        // The reaction cycle: the commanded motion continued at constant acceleration (what
+        // the next command does, up to one cycle of jerk).
         let mut ahead = now;
-        let mut on_path = false;
-        if let Some(Segment::Joint { t_start_s, t_end_s }) =
-            self.active_primitive().map(|i| self.primitives[i].segment)
-        {
-            let (s, rate, _) = self.law.state();
-            let mut sample = JointState::zero();
-            self.main.sample((t_start_s + s + rate * horizon_s).min(t_end_s), &mut sample);
-            ahead.q = sample.q;
-            on_path = true;
+        for i in 0..n {
+            ahead.q[i] = now.q[i] + now.qd[i] * dt + 0.5 * now.qdd[i] * dt * dt;
+            ahead.qd[i] = now.qd[i] + now.qdd[i] * dt;
         }
-        if !on_path {
-            let l = &self.config.joint_limits;
-            for i in 0..n {
-                ahead.q[i] =
-                    (now.q[i] + now.qd[i] * horizon_s).clamp(l.position_min_rad[i], l.position_max_rad[i]);
+        let Ok(brake_s) = self.plan_brake_preview(&ahead) else {
+            self.separation_slack_m = Real::NEG_INFINITY;
+            return;
+        };
+        let sep = self.config.separation;
+        let age_s = (t_s - person.t_s).max(0.0);
+        // The links before the gripper are at rest once the joints that move them are: their
+        // separation grows over that brake only (the person reaching them later finds them at
+        // rest). Link `i` is moved by joints `0..i`.
+        let links = self.model.links().len();
+        let first_gripper_link = links.saturating_sub(self.monitor.gripper_links());
+        let mut links_brake_s: Real = 0.0;
+        self.separation_links_joints = first_gripper_link.saturating_sub(1).min(n);
+        for j in 0..self.separation_links_joints {
+            links_brake_s = links_brake_s.max(self.brake_plan.profile(j).duration());
+        }
+        let reaction_s = age_s + sep.reaction_s + dt;
+        let c_m = self.config.thresholds.stop_clearance_m;
+        let tool_speed = self.tool_speed_m_s(&now).max(self.tool_speed_m_s(&ahead));
+        let flange = self.model.base_from_flange(&now.q[..n]).map(|p| p.translation.vector).ok();
+        for (c, kind) in person.body().iter().zip(person.capsule_kinds()) {
+            if let (CapsuleKind::Offering, Some(f)) = (kind, flange) {
+                let d = point_segment_distance(&f, &c.a_in_base_m, &c.b_in_base_m) - c.radius_m;
+                self.offering_distance_m = self.offering_distance_m.min(d);
             }
         }
-        let d_now = self.monitor.clearance_m(&self.model, &now.q[..n]);
-        let d_ahead = self.monitor.swept_clearance_m(&self.model, &now.q[..n], &ahead.q[..n]);
-        self.clearance_m = d_now.min(d_ahead);
+        // The hand-over: slow, and near the offering arm (see `SeparationConfig`).
+        let handover = tool_speed <= sep.handover_speed_m_s && self.offering_distance_m < sep.handover_zone_m;
+        let mut growth = CapsuleGrowth::none();
+        // The hand-over's plain clearances of the gripper (checked on their own: they are no
+        // separation the slow-down can buy with speed).
+        let mut plain = CapsuleGrowth::none();
+        self.separation_person_speed_m_s = 0.0;
+        for (i, kind) in person.capsule_kinds().iter().enumerate() {
+            let standard = if *kind == CapsuleKind::Body { sep.body_speed_m_s } else { sep.limb_speed_m_s };
+            let v = standard.max(self.person_speed_m_s[i]);
+            self.separation_person_speed_m_s = self.separation_person_speed_m_s.max(v);
+            growth.links_m[i] = Some(v * (reaction_s + links_brake_s) + c_m);
+            match (kind, handover) {
+                (CapsuleKind::Offering, true) => plain.gripper_m[i] = Some(sep.handover_clearance_m),
+                (CapsuleKind::Body, true) => plain.gripper_m[i] = Some(c_m),
+                _ => growth.gripper_m[i] = Some(v * (reaction_s + brake_s) + c_m),
+            }
+        }
+        let plan = &self.brake_plan;
+        let mut motion = |t: Real, q: &mut [Real]| {
+            if t < dt {
+                for i in 0..n.min(q.len()) {
+                    q[i] = now.q[i] + now.qd[i] * t + 0.5 * now.qdd[i] * t * t;
+                }
+            } else {
+                for i in 0..n.min(q.len()) {
+                    q[i] = plan.profile(i).at(t - dt).0;
+                }
+            }
+        };
+        let horizon_s = dt + brake_s;
+        // The two link groups on their own: each has its own brake, and the slow-down needs
+        // the stop time each one's slack allows.
+        let (mut links_only, mut gripper_only) = (growth, growth);
+        links_only.gripper_m = [None; MAX_BODY_CAPSULES];
+        gripper_only.links_m = [None; MAX_BODY_CAPSULES];
+        let slack_links = self.monitor.separation_slack_m(&self.model, &mut motion, horizon_s, &links_only);
+        let slack_gripper =
+            self.monitor.separation_slack_m(&self.model, &mut motion, horizon_s, &gripper_only);
+        self.separation_slack_m = slack_links.min(slack_gripper);
+        let v_h = self.separation_person_speed_m_s;
+        let reserve_m = self.config.thresholds.slow_clearance_m;
+        if v_h > 0.0 {
+            self.separation_stop_time_gripper_s = brake_s + (slack_gripper - reserve_m) / v_h;
+            self.separation_stop_time_s =
+                (links_brake_s + (slack_links - reserve_m) / v_h).min(self.separation_stop_time_gripper_s);
+        }
+        self.handover_slack_m = if handover {
+            self.monitor.separation_slack_m(&self.model, &mut motion, horizon_s, &plain)
+        } else {
+            Real::INFINITY
+        };
+    }
+
+    /// Plans the fastest brake at the full limits from `from` into `brake_plan` (as the guard's
+    /// stop does) and returns its duration [s].
+    fn plan_brake_preview(&mut self, from: &JointState) -> Result<Real, lissom_otg::PlanError> {
+        let l = &self.config.joint_limits;
+        let input = &mut self.brake_input;
+        for i in 0..l.dofs {
+            // The continued cycle may pass the velocity limit by round-off: the OTG's brake
+            // brings such a state back first.
+            input.max_velocity[i] = l.velocity_max_rad_s[i];
+            input.max_acceleration[i] = l.acceleration_max_rad_s2[i];
+            input.max_jerk[i] = l.jerk_max_rad_s3[i];
+            input.current_position[i] = from.q[i];
+            input.current_velocity[i] = from.qd[i];
+            input.current_acceleration[i] = from.qdd[i];
+            input.target_velocity[i] = 0.0;
+            input.target_acceleration[i] = 0.0;
+        }
+        input.control_interface = ControlInterface::Velocity;
+        input.synchronization = Synchronization::None;
+        input.minimum_duration_s = None;
+        plan(input, &mut self.brake_plan)?;
+        Ok(self.brake_plan.duration_s())
+    }
+
+    /// Linear speed of the flange origin at `state` (`|J_v qd|`) [m/s]; infinite when the
+    /// kinematics fails (no hand-over exception then).
+    fn tool_speed_m_s(&mut self, state: &JointState) -> Real {
+        let n = self.model.dofs();
+        if self.model.jacobian(&state.q[..n], &mut self.jacobian).is_err() {
+            return Real::INFINITY;
+        }
+        let mut v = Vec3::zeros();
+        for i in 0..n {
+            v += self.jacobian.fixed_view::<3, 1>(0, i) * state.qd[i];
+        }
+        v.norm()
     }
 
     /// The target of a primitive at `t_s`: its point moved with the object (or fixed in the
@@ -200,4 +312,12 @@ impl Controller {
 
 fn rotate(rotation: &Rotation, v: &Vec3) -> Vec3 {
     rotation * v
+}
+
+/// Distance from point `p` to segment `a-b`.
+fn point_segment_distance(p: &Vec3, a: &Vec3, b: &Vec3) -> Real {
+    let ab = b - a;
+    let len2 = ab.dot(&ab);
+    let s = if len2 > 0.0 { ((p - a).dot(&ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    (p - (a + ab * s)).norm()
 }

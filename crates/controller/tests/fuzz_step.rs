@@ -77,6 +77,7 @@ fn trial(seed: u64, cycles: usize, seen: &mut Vec<(SupervisorState, Option<Mode>
     let mut qdd_prev = [0.0; 7];
     let mut gap_until = -1.0;
     let mut looking = true;
+    let mut near = false;
     let mut pending_plan: Option<(JointTrajectory, Real)> = None;
     let mut just_reset = false;
     for k in 0..cycles {
@@ -129,16 +130,26 @@ fn trial(seed: u64, cycles: usize, seen: &mut Vec<(SupervisorState, Option<Mode>
                 vision.push(VisionMeasurement { t_s: capture, object_in_base_m: p });
             }
         }
-        // The person: far or near (an arm reaching toward the tool), looking or not.
+        // The person: far or near (an arm reaching toward the tool), looking or not, each for
+        // a while (with speed and separation monitoring a person near the tool stops the arm,
+        // so the far spells are where the plans and switches run).
         if rng.unit() < 0.01 {
             looking = !looking;
         }
-        let near = rng.unit() < 0.3;
+        if rng.unit() < 0.01 {
+            near = !near;
+        }
         let human = if rng.unit() < 0.05 {
             None
         } else {
-            let hand = if near { flange_in_base(&q) + Vec3::new(0.05, 0.0, 0.0) } else { target(t) };
-            let mut h = person_at(t, rng.uniform(0.9, 1.8), rng.uniform(-0.5, 0.5), hand);
+            let (x_m, y_m) = (rng.uniform(0.9, 1.8), rng.uniform(-0.5, 0.5));
+            // Far: the hand hangs at the person's side.
+            let hand = if near {
+                flange_in_base(&q) + Vec3::new(0.05, 0.0, 0.0)
+            } else {
+                Vec3::new(x_m, y_m - 0.25, 0.9)
+            };
+            let mut h = person_at(t, x_m, y_m, hand);
             h.looking = Some(looking);
             Some(h)
         };

@@ -70,26 +70,24 @@ fn full_speed_toward_a_limit_stops_inside_it() {
 #[test]
 fn random_velocity_references_near_the_limits_keep_every_limit() {
     let limits = config().joint_limits;
-    let mut rng = Rng::new(0x5afe_11);
+    let mut rng = Rng::new(0x005a_fe11);
     for _ in 0..trials() {
-        let mut q = [0.0; 7];
-        for i in 0..7 {
-            // Anywhere within 0.3 rad of a limit.
-            let near_low = rng.uniform(0.0, 1.0) < 0.5;
-            q[i] = if near_low {
+        // Every joint anywhere within 0.3 rad of one of its limits.
+        let q: [Real; 7] = std::array::from_fn(|i| {
+            if rng.uniform(0.0, 1.0) < 0.5 {
                 limits.position_min_rad[i] + rng.uniform(0.0, 0.3)
             } else {
                 limits.position_max_rad[i] - rng.uniform(0.0, 0.3)
-            };
-        }
+            }
+        });
         let mut guard = JointGuard::new(&limits, CYCLE_S, 0.05, &q);
         // References that jump every few cycles between +-vmax and random values.
         let mut current = [0.0; 7];
         let trace = drive(&mut guard, 300, |k| {
             if k % 7 == 0 {
-                for i in 0..7 {
+                for (i, reference) in current.iter_mut().enumerate() {
                     let vmax = limits.velocity_max_rad_s[i];
-                    current[i] = if rng.uniform(0.0, 1.0) < 0.5 {
+                    *reference = if rng.uniform(0.0, 1.0) < 0.5 {
                         vmax.copysign(rng.uniform(-1.0, 1.0))
                     } else {
                         rng.uniform(-vmax, vmax)

@@ -38,6 +38,7 @@ from lissom.sim.drivers import (
     Command,
     Driver,
     Observation,
+    PerceivedPerson,
     PersonCapsules,
     VisionMeasurement,
     make_driver,
@@ -242,6 +243,17 @@ def simulate(
     video_period_s = 1.0 / run.video_fps
     next_video_s = 0.0
 
+    # The person's perception: captured every control cycle (a body tracker runs at the
+    # control rate, on the camera's images: none during a dropout), delivered
+    # ``vision.latency_s`` later and stamped with the capture time; the driver gets the newest
+    # delivered one (None before the first), so the controller sees the observation's age.
+    person_queue: list[tuple[float, PerceivedPerson]] = []
+    perceived: PerceivedPerson | None = None
+    vision = scenario.vision
+
+    def person_dropout(t_s: float) -> bool:
+        return any(start <= t_s < end for start, end in vision.dropouts)
+
     prev_q = np.asarray(q_home, dtype=float).copy()
     prev_qd = np.zeros(dofs)
     prev_qdd = np.zeros(dofs)
@@ -304,6 +316,26 @@ def simulate(
         grasp_point = center + grasp_point_offset
 
         # ---- the camera: capture what is due (occluded by the other arm and the arm's links) ----
+        if not person_dropout(t):
+            person_queue.append(
+                (
+                    t + vision.latency_s,
+                    PerceivedPerson(
+                        t_s=t,
+                        head=head_in_arm[k].copy(),
+                        gaze=track.gaze[k].copy(),
+                        person=PersonCapsules(
+                            P.CAPSULE_NAMES,
+                            person_a[k].copy(),
+                            person_b[k].copy(),
+                            track.radius_m,
+                            track.offering[k].copy(),
+                        ),
+                    ),
+                )
+            )
+        while person_queue and person_queue[0][0] <= t + 1e-9:
+            perceived = person_queue.pop(0)[1]
         if camera.due(t):
             a0, a1, _ = robot_caps.at(qpos)
             occluder_a[:n_person_occluders] = track.a[k, occluding_rows]
@@ -335,6 +367,7 @@ def simulate(
             ),
             grasped=grasped,
             released=released,
+            perceived=perceived,
         )
         t0 = time.perf_counter_ns()
         c0 = time.thread_time_ns()
