@@ -1,8 +1,15 @@
-"""Shared pytest setup: a `report` fixture whose lines are printed in the terminal summary."""
+"""Shared pytest setup: headless MuJoCo and matplotlib, and a `report` fixture whose lines are
+printed in the terminal summary."""
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
+
+# Before any test module imports mujoco or matplotlib: MuJoCo picks its GL backend at import,
+# and the offscreen one (EGL) is the one a headless machine has.
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("MPLBACKEND", "Agg")
 
 import pytest
 
