@@ -9,13 +9,16 @@ velocity during a contact is not the robot's doing: the person pushes the stoppe
 
 from __future__ import annotations
 
+from pathlib import Path
+
+import mujoco  # noqa: F401  (a broken install must fail, not skip)
 import numpy as np
 import pytest
+from lissom.sim.outcome import classify
+from lissom.sim.run import simulate
+from lissom.sim.scenario import load_scenario, parse_scenario
 
-pytest.importorskip("mujoco")
-
-from lissom.sim.run import simulate  # noqa: E402
-from lissom.sim.scenario import parse_scenario  # noqa: E402
+CONTACT_REGRESSIONS = sorted((Path(__file__).parent / "data" / "contact_regressions").glob("*.toml"))
 
 # A joint faster than this counts as moving [rad/s] (the measured velocity, so the servo's
 # settling after a stop is included).
@@ -50,3 +53,11 @@ def test_no_contact_while_the_arm_moves_during_an_intrusion(seed: int) -> None:
         f"motion commanded during contact in {commanded_in_contact.size} cycles, first "
         f"{commanded_in_contact[:1].tolist()}"
     )
+
+
+@pytest.mark.parametrize("path", CONTACT_REGRESSIONS, ids=[p.stem for p in CONTACT_REGRESSIONS])
+def test_a_campaign_contact_while_moving_does_not_come_back(path: Path) -> None:
+    result = simulate(load_scenario(path), "lissom")
+    cls, evidence = classify(result)
+    assert cls != "contact_moving", evidence
+    assert evidence["contact_cycles_moving"] == 0

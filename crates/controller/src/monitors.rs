@@ -170,7 +170,12 @@ impl Controller {
             self.separation_person_speed_m_s = self.separation_person_speed_m_s.max(v);
             growth.links_m[i] = Some(v * (reaction_s + links_brake_s) + c_m);
             match (kind, handover) {
-                (CapsuleKind::Offering, true) => plain.gripper_m[i] = Some(sep.handover_clearance_m),
+                // The consented approach still sees the offering arm come at its measured speed
+                // (a hand moving 0.3 m/s toward the gripper covers 2 cm in the reaction time).
+                (CapsuleKind::Offering, true) => {
+                    plain.gripper_m[i] =
+                        Some(self.person_speed_m_s[i] * (reaction_s + brake_s) + sep.handover_clearance_m)
+                }
                 (CapsuleKind::Body, true) => plain.gripper_m[i] = Some(c_m),
                 _ => growth.gripper_m[i] = Some(v * (reaction_s + brake_s) + c_m),
             }

@@ -71,13 +71,14 @@ fn intruder(t_s: Real, aim: &Vec3, dir: &Vec3, speed_m_s: Real) -> (Vec3, Vec3) 
 }
 
 fn human_with(t_s: Real, a: &Vec3, b: &Vec3) -> Human {
+    human_of(t_s, a, b, CapsuleKind::Limb)
+}
+
+fn human_of(t_s: Real, a: &Vec3, b: &Vec3, kind: CapsuleKind) -> Human {
     let far = Vec3::new(3.0, 0.0, 1.6);
     let mut h = Human::new(t_s, far, Vec3::new(-1.0, 0.0, 0.0), far);
     h.looking = Some(true);
-    h.push_capsule_of(
-        BodyCapsule { a_in_base_m: *a, b_in_base_m: *b, radius_m: FOREARM_RADIUS_M },
-        CapsuleKind::Limb,
-    );
+    h.push_capsule_of(BodyCapsule { a_in_base_m: *a, b_in_base_m: *b, radius_m: FOREARM_RADIUS_M }, kind);
     h
 }
 
@@ -90,16 +91,23 @@ struct Outcome {
 }
 
 fn run_intrusion(speed_m_s: Real, dir: Vec3) -> Outcome {
+    run_intrusion_of(CapsuleKind::Limb, 0.5, speed_m_s, dir)
+}
+
+/// An intruding forearm of `kind` heading at the flange's mid-path position while the arm moves
+/// to `QB` at `plan_scale` of its limits; asserts it never touches the arm while the arm moves
+/// (the gap from the test's own distance).
+fn run_intrusion_of(kind: CapsuleKind, plan_scale: Real, speed_m_s: Real, dir: Vec3) -> Outcome {
     let m = model();
     let dir = dir.normalize();
     let limits = config().joint_limits;
-    let main = JointTrajectory::through_waypoints(&[&Q0[..], &QB[..]], &limits, 0.5).expect("plan");
+    let main = JointTrajectory::through_waypoints(&[&Q0[..], &QB[..]], &limits, plan_scale).expect("plan");
     let mut mid = JointState::zero();
     main.sample(0.5 * main.duration_s(), &mut mid);
     let aim = flange_in_base(&mid.q[..7]);
     let mut run = Run::new(ssm_controller());
     let (a, b) = intruder(0.0, &aim, &dir, speed_m_s);
-    let h = human_with(0.0, &a, &b);
+    let h = human_of(0.0, &a, &b, kind);
     run.step_with(
         &[],
         Some(&h),
@@ -113,7 +121,7 @@ fn run_intrusion(speed_m_s: Real, dir: Vec3) -> Outcome {
         // The person as it is when the cycle starts, observed now (age 0).
         let t = run.t_s();
         let (a, b) = intruder(t, &aim, &dir, speed_m_s);
-        let h = human_with(t, &a, &b);
+        let h = human_of(t, &a, &b, kind);
         let moving_before = run.qd.iter().any(|v| v.abs() > 0.0);
         run.step_with(&[], Some(&h), None, None);
         // The commanded state now holds until the next cycle; the person keeps moving: check
@@ -232,6 +240,26 @@ fn a_person_not_seen_for_a_while_is_assumed_to_have_come_closer_at_the_standard_
     // And not absurdly early: the arm moved before the age mattered.
     assert!(stale.trace[..stop].iter().any(|r| r.qd.iter().any(|v| v.abs() > 0.05)));
     println!("stale person {gap0:.2} m away: stopped at {t_stop:.2} s (closest {closest:.3} m)");
+}
+
+#[test]
+fn an_offering_hand_coming_at_the_gripper_finds_it_at_rest() {
+    // The hand-over lets the gripper come within 1 cm of the offering arm, slowly; the offering
+    // arm moving toward it is still seen at its measured speed (a campaign found a reaching
+    // hand touching the slow gripper with only the plain clearance).
+    let directions = [
+        Vec3::new(-1.0, 0.0, 0.0),
+        Vec3::new(0.0, -1.0, 0.0),
+        Vec3::new(0.0, 0.0, -1.0),
+        Vec3::new(-1.0, -1.0, -0.5),
+    ];
+    for speed in [0.1, 0.3, 0.6] {
+        for dir in &directions {
+            // A slow plan: the flange stays under the hand-over speed.
+            let out = run_intrusion_of(CapsuleKind::Offering, 0.1, speed, *dir);
+            assert!(out.moved, "the arm never moved ({speed} m/s from {dir:?})");
+        }
+    }
 }
 
 #[test]
