@@ -7,8 +7,8 @@ speed, intrusion and dropout, and the reproducers of the failing runs.
     .venv/bin/python bench/campaign_summary.py out/campaign --to bench/runs/<date>-<what> \\
         --command "lissom campaign --n 1000 --seed 7 --out out/campaign"
 
-Writes ``summary.md`` and ``setup.md`` and copies the failing runs' TOML files and the page's
-plots into ``--to``.
+Writes ``summary.md`` and ``setup.md`` and copies ``--keep`` reproducers per failing class and
+the page's plots into ``--to``.
 """
 
 from __future__ import annotations
@@ -154,6 +154,7 @@ def main() -> None:
     ap.add_argument("campaign_dir", type=Path)
     ap.add_argument("--to", type=Path, required=True)
     ap.add_argument("--command", required=True, help="the command that made the campaign (for setup.md)")
+    ap.add_argument("--keep", type=int, default=10, help="reproducers kept per failing class")
     args = ap.parse_args()
     campaign = json.loads((args.campaign_dir / "campaign.json").read_text())
     timing = json.loads((args.campaign_dir / "timing.json").read_text())
@@ -169,10 +170,14 @@ def main() -> None:
         f"## Distribution\n\n```toml\n{campaign['distribution']['source']}```\n",
         encoding="utf-8",
     )
+    # A few reproducers per class (the command regenerates them all).
     failures = args.to / "failures"
     if failures.exists():
         shutil.rmtree(failures)
-    shutil.copytree(args.campaign_dir / "failures", failures)
+    failures.mkdir()
+    for c in FAILURE_CLASSES:
+        for f in sorted((args.campaign_dir / "failures").glob(f"*-{c}.toml"))[: args.keep]:
+            shutil.copy(f, failures / f.name)
     for png in args.campaign_dir.glob("campaign_*.png"):
         shutil.copy(png, args.to / png.name)
     print((args.to / "summary.md").read_text())
