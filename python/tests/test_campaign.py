@@ -21,9 +21,9 @@ from lissom.sim.distribution import (
     shipped_distribution,
 )
 from lissom.sim.drivers import Command, Observation
-from lissom.sim.outcome import FAILURE_CLASSES, classify, wilson_interval
+from lissom.sim.outcome import CLASSES, FAILURE_CLASSES, classify, wilson_interval
 from lissom.sim.run import simulate
-from lissom.sim.scenario import ScenarioError, parse_scenario
+from lissom.sim.scenario import ScenarioError, parse_scenario, scenario_tables
 
 CAMPAIGN_RUNS = int(os.environ.get("LISSOM_CAMPAIGN_RUNS", "20"))
 CAMPAIGN_SEED = 20261222
@@ -190,6 +190,15 @@ def test_a_run_that_raises_is_recorded_as_a_crash_with_its_traceback() -> None:
     record = run_one(_Task(index=7, tables={"run": {"duration_s": -1.0}}, name="broken", baselines=False))
     assert record["class"] == "crash" and record["index"] == 7
     assert "run.duration_s" in record["error"] and "Traceback" in record["traceback"]
+
+
+def test_baselines_run_on_the_same_draw() -> None:
+    d = parse_distribution({"run": {"duration_s": 2.0, "baselines": False}})
+    scenario = d.draw(3, 0)
+    record = run_one(_Task(index=0, tables=scenario_tables(scenario), name=scenario.name, baselines=True))
+    assert set(record["baselines"]) == {"raw_vision", "servo"}
+    for b in record["baselines"].values():
+        assert b["class"] in CLASSES and "joint_jerk_rms_rad_s3" in b
 
 
 def test_ctrl_c_keeps_what_has_finished(tmp_path: Path) -> None:

@@ -105,15 +105,18 @@ impl Controller {
         match self.person_before {
             Some((t_before, ref before, n_before)) if human.t_s - t_before >= min_interval_s => {
                 let dt = human.t_s - t_before;
-                for (i, (speed, was)) in self.person_speed_m_s.iter_mut().zip(before).enumerate() {
-                    *speed = if i < n && n == n_before {
+                for (i, was) in before.iter().enumerate() {
+                    let (speed, velocity) = if i < n && n == n_before {
                         let c = &human.capsules[i];
-                        let a = (c.a_in_base_m - was.a_in_base_m).norm();
-                        let b = (c.b_in_base_m - was.b_in_base_m).norm();
-                        a.max(b) / dt
+                        let da = c.a_in_base_m - was.a_in_base_m;
+                        let db = c.b_in_base_m - was.b_in_base_m;
+                        let d = if da.norm() >= db.norm() { da } else { db };
+                        (d.norm() / dt, d / dt)
                     } else {
-                        0.0
+                        (0.0, Vec3::zeros())
                     };
+                    self.person_speed_m_s[i] = speed;
+                    self.person_velocity_m_s[i] = velocity;
                 }
                 self.person_before = Some((human.t_s, human.capsules, n));
             }

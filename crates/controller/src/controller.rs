@@ -95,6 +95,8 @@ pub struct Controller {
     /// count) and the speeds measured then, per capsule [m/s].
     pub(crate) person_before: Option<(Real, [BodyCapsule; MAX_BODY_CAPSULES], usize)>,
     pub(crate) person_speed_m_s: [Real; MAX_BODY_CAPSULES],
+    /// Each capsule's velocity, of the end that moved more (the hand-over's closing speed).
+    pub(crate) person_velocity_m_s: [Vec3; MAX_BODY_CAPSULES],
     /// Speed and separation monitoring: this cycle's slack beyond the protective separation
     /// distance [m], and the distance from the flange origin to the offering capsules [m].
     pub(crate) separation_slack_m: Real,
@@ -201,6 +203,7 @@ impl Controller {
             person: None,
             person_before: None,
             person_speed_m_s: [0.0; MAX_BODY_CAPSULES],
+            person_velocity_m_s: [Vec3::zeros(); MAX_BODY_CAPSULES],
             separation_slack_m: Real::INFINITY,
             handover_slack_m: Real::INFINITY,
             offering_distance_m: Real::INFINITY,

@@ -96,7 +96,7 @@ impl Controller {
         }
     }
 
-    fn on_joint_segment(&self) -> bool {
+    pub(crate) fn on_joint_segment(&self) -> bool {
         matches!(self.active_primitive().map(|i| self.primitives[i].segment), Some(Segment::Joint { .. }))
     }
 

@@ -159,6 +159,19 @@ impl Controller {
         }
         // The hand-over: slow, and near the offering arm (see `SeparationConfig`).
         let handover = tool_speed <= sep.handover_speed_m_s && self.offering_distance_m < sep.handover_zone_m;
+        // How fast each capsule closes on the flange (its measured velocity toward it), on a
+        // planned joint path: there the gripper does not follow the offering hand. In the
+        // Cartesian modes it tracks the object that hand holds, and moves with it.
+        let mut closing_m_s = [0.0; MAX_BODY_CAPSULES];
+        if let (Some(f), true) = (flange, self.on_joint_segment()) {
+            for (i, c) in person.body().iter().enumerate() {
+                let toward = f - closest_on_segment(&f, &c.a_in_base_m, &c.b_in_base_m);
+                let d = toward.norm();
+                if d > 0.0 {
+                    closing_m_s[i] = self.person_velocity_m_s[i].dot(&toward).max(0.0) / d;
+                }
+            }
+        }
         let mut growth = CapsuleGrowth::none();
         // The hand-over's plain clearances of the gripper (checked on their own: they are no
         // separation the slow-down can buy with speed).
@@ -170,11 +183,12 @@ impl Controller {
             self.separation_person_speed_m_s = self.separation_person_speed_m_s.max(v);
             growth.links_m[i] = Some(v * (reaction_s + links_brake_s) + c_m);
             match (kind, handover) {
-                // The consented approach still sees the offering arm come at its measured speed
-                // (a hand moving 0.3 m/s toward the gripper covers 2 cm in the reaction time).
+                // The consented approach still sees the offering arm close in at its measured
+                // speed toward the gripper on a joint path (a hand reaching 0.3 m/s toward it
+                // covers 2 cm in the reaction time); a hand moving across, or away, adds nothing.
                 (CapsuleKind::Offering, true) => {
                     plain.gripper_m[i] =
-                        Some(self.person_speed_m_s[i] * (reaction_s + brake_s) + sep.handover_clearance_m)
+                        Some(closing_m_s[i] * (reaction_s + brake_s) + sep.handover_clearance_m)
                 }
                 (CapsuleKind::Body, true) => plain.gripper_m[i] = Some(c_m),
                 _ => growth.gripper_m[i] = Some(v * (reaction_s + brake_s) + c_m),
@@ -321,8 +335,12 @@ fn rotate(rotation: &Rotation, v: &Vec3) -> Vec3 {
 
 /// Distance from point `p` to segment `a-b`.
 fn point_segment_distance(p: &Vec3, a: &Vec3, b: &Vec3) -> Real {
+    (p - closest_on_segment(p, a, b)).norm()
+}
+
+fn closest_on_segment(p: &Vec3, a: &Vec3, b: &Vec3) -> Vec3 {
     let ab = b - a;
     let len2 = ab.dot(&ab);
     let s = if len2 > 0.0 { ((p - a).dot(&ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
-    (p - (a + ab * s)).norm()
+    a + ab * s
 }
