@@ -183,6 +183,14 @@ def test_a_bad_distribution_is_rejected_naming_the_key(tmp_path: Path, text: str
     assert main(["campaign", "--distribution", str(path), "--n", "1", "--out", str(tmp_path / "out")]) == 2
 
 
+def test_a_distribution_file_that_is_not_toml_or_missing_is_a_distribution_error(tmp_path: Path) -> None:
+    (tmp_path / "broken.toml").write_text("[human\nhand_motion = 1")
+    with pytest.raises(DistributionError, match="not valid TOML"):
+        load_distribution(tmp_path / "broken.toml")
+    with pytest.raises(DistributionError, match="cannot read distribution file"):
+        load_distribution(tmp_path / "absent.toml")
+
+
 # ---- the runner ----
 
 

@@ -6,9 +6,8 @@ mod common;
 use common::*;
 use lissom_controller::*;
 
-/// Runs a joint-space motion for 0.5 s, then `inject` one faulty cycle, then 1 s of valid
-/// cycles; returns the run and the index of the faulty cycle.
-fn fault_run(inject: impl FnOnce(&mut Run) -> Status) -> (Run, usize, Status) {
+/// A run 0.5 s into a joint-space motion, the arm moving.
+fn moving_run() -> Run {
     let mut run = Run::new(controller());
     let limits = config().joint_limits;
     let qb = [0.6, 0.3, 0.2, -0.9, 0.1, 0.7, 0.3];
@@ -18,6 +17,13 @@ fn fault_run(inject: impl FnOnce(&mut Run) -> Status) -> (Run, usize, Status) {
         run.step();
     }
     assert!(run.trace.last().expect("row").qd.iter().any(|v| v.abs() > 0.05), "moving before the fault");
+    run
+}
+
+/// Runs a joint-space motion for 0.5 s, then `inject` one faulty cycle, then 1 s of valid
+/// cycles; returns the run and the index of the faulty cycle.
+fn fault_run(inject: impl FnOnce(&mut Run) -> Status) -> (Run, usize, Status) {
+    let mut run = moving_run();
     let k = run.trace.len();
     let status = inject(&mut run);
     for _ in 0..100 {
@@ -187,14 +193,7 @@ fn arm_not_following_its_commands() {
 fn a_fault_that_persists_is_logged_once_until_reset() {
     // The person holds the arm 0.3 rad off its command for the whole second after the fault:
     // every cycle fails the following check, and the log says so once.
-    let mut run = Run::new(controller());
-    let limits = config().joint_limits;
-    let qb = [0.6, 0.3, 0.2, -0.9, 0.1, 0.7, 0.3];
-    let main = JointTrajectory::through_waypoints(&[&Q0[..], &qb[..]], &limits, 0.5).expect("plan");
-    run.step_with(&[], None, None, Some(PlanUpdate { t1_s: 0.0, trajectory: &main, object_in_base_m: None }));
-    for _ in 0..50 {
-        run.step();
-    }
+    let mut run = moving_run();
     let faults = |run: &Run| run.controller.events().iter().filter(|e| e.kind == EventKind::Fault).count();
     for _ in 0..100 {
         let held = run.trace.last().expect("row").q;

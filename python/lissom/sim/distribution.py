@@ -42,6 +42,7 @@ from lissom.sim.scenario import (
     ScenarioError,
     VisionConfig,
     parse_scenario,
+    read_toml,
     scenario_tables,
 )
 
@@ -287,16 +288,8 @@ def parse_distribution(data: dict[str, Any], *, name: str = "distribution", sour
 
 def load_distribution(path: str | os.PathLike[str]) -> Distribution:
     """Read and validate a distribution file; :class:`DistributionError` names the bad key."""
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as e:
-        raise DistributionError("", f"cannot read distribution file {str(p)!r}: {e.strerror}") from e
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise DistributionError("", f"{p}: not valid TOML: {e}") from e
-    return parse_distribution(data, name=p.stem, source=text)
+    data, text = read_toml(path, what="distribution", error=DistributionError)
+    return parse_distribution(data, name=Path(path).stem, source=text)
 
 
 def shipped_distribution(name: str = "default") -> Distribution:

@@ -31,6 +31,7 @@ __all__ = [
     "dump_scenario",
     "load_scenario",
     "parse_scenario",
+    "read_toml",
     "scenario_tables",
     "shipped_scenario",
     "shipped_scenarios",
@@ -271,18 +272,26 @@ def parse_scenario(data: dict[str, Any], *, name: str = "default") -> Scenario:
     )
 
 
-def load_scenario(path: str | os.PathLike[str]) -> Scenario:
-    """Read and validate a scenario TOML file; raise :class:`ScenarioError` naming the bad key."""
+def read_toml(
+    path: str | os.PathLike[str], *, what: str = "scenario", error: type[ScenarioError] = ScenarioError
+) -> tuple[dict[str, Any], str]:
+    """A TOML file's decoded document and its text; ``error`` (a :class:`ScenarioError`) when it
+    cannot be read or is not TOML."""
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")
     except OSError as e:
-        raise ScenarioError("", f"cannot read scenario file {str(p)!r}: {e.strerror}") from e
+        raise error("", f"cannot read {what} file {str(p)!r}: {e.strerror}") from e
     try:
-        data = tomllib.loads(text)
+        return tomllib.loads(text), text
     except tomllib.TOMLDecodeError as e:
-        raise ScenarioError("", f"{p}: not valid TOML: {e}") from e
-    return parse_scenario(data, name=p.stem)
+        raise error("", f"{p}: not valid TOML: {e}") from e
+
+
+def load_scenario(path: str | os.PathLike[str]) -> Scenario:
+    """Read and validate a scenario TOML file; raise :class:`ScenarioError` naming the bad key."""
+    data, _ = read_toml(path)
+    return parse_scenario(data, name=Path(path).stem)
 
 
 def scenario_tables(scenario: Scenario) -> dict[str, dict[str, Any]]:
