@@ -114,35 +114,48 @@ fn swinging_reference(limits: &JointLimitSet, t_s: Real, overshoot: Real) -> ([R
     (qd, qdd)
 }
 
+/// Runs `phases` (name, cycles, `Some(fraction)` to brake at that fraction of the limits, `None`
+/// to call `track` with the time), checking every command against the limits.
+fn run_phases(
+    guard: &mut JointGuard,
+    checker: &mut Checker,
+    label: &str,
+    phases: &[(&str, usize, Option<Real>)],
+    mut track: impl FnMut(&mut JointGuard, Real),
+) {
+    let mut t = 0.0;
+    for (phase, cycles, brake) in phases {
+        let what = format!("{label}, {phase}");
+        for _ in 0..*cycles {
+            t += CYCLE_S;
+            match brake {
+                Some(fraction) => guard.brake(*fraction).expect("brake"),
+                None => track(guard, t),
+            }
+            checker.check(guard.state(), &what);
+        }
+    }
+}
+
 #[test]
 fn velocity_tracking_past_the_limits_suspending_resuming_and_stopping_keep_the_limits() {
     for overshoot in [0.9, 1.05, 1.3, 2.0] {
         let start = JointState::at_rest(&Q0);
         let (mut guard, limits) = guard_at(&start);
         let mut checker = Checker::new(limits, &start);
-        let mut t = 0.0;
         // Track, suspend (the gentle brake), resume, track, stop (the full brake).
-        for (phase, cycles, brake) in [
+        let phases = [
             ("track", 150, None),
             ("suspend", 20, Some(0.5)),
             ("resume", 60, None),
             ("gentle stop", 15, Some(0.25)),
             ("resume again", 80, None),
             ("stop", 300, Some(1.0)),
-        ] {
-            let what = format!("overshoot {overshoot}, {phase}");
-            for _ in 0..cycles {
-                t += CYCLE_S;
-                match brake {
-                    Some(fraction) => guard.brake(fraction).expect("brake"),
-                    None => {
-                        let (qd, qdd) = swinging_reference(&limits, t, overshoot);
-                        guard.track_velocity(&qd, &qdd).expect("track_velocity");
-                    }
-                }
-                checker.check(guard.state(), &what);
-            }
-        }
+        ];
+        run_phases(&mut guard, &mut checker, &format!("overshoot {overshoot}"), &phases, |guard, t| {
+            let (qd, qdd) = swinging_reference(&limits, t, overshoot);
+            guard.track_velocity(&qd, &qdd).expect("track_velocity");
+        });
         assert!(guard.at_rest(), "overshoot {overshoot}: not at rest after the stop");
     }
 }
@@ -154,33 +167,23 @@ fn position_tracking_of_a_reference_too_fast_to_follow_then_braking_keeps_the_li
         let (mut guard, limits) = guard_at(&start);
         let mut checker = Checker::new(limits, &start);
         let mut reference = start;
-        let mut t = 0.0;
-        for (phase, cycles, brake) in [
+        let phases = [
             ("track", 200, None),
             ("suspend", 25, Some(fraction)),
             ("resume", 100, None),
             ("stop", 300, Some(1.0)),
-        ] {
-            let what = format!("overshoot {overshoot}, {phase}");
-            for _ in 0..cycles {
-                t += CYCLE_S;
-                match brake {
-                    Some(fraction) => guard.brake(fraction).expect("brake"),
-                    None => {
-                        let (qd, qdd) = swinging_reference(&limits, t, overshoot);
-                        for i in 0..7 {
-                            // A reference position that swings with the velocity, kept inside
-                            // the position margins by a small amplitude.
-                            reference.q[i] = Q0[i] + 0.25 * (qd[i] / limits.velocity_max_rad_s[i]);
-                            reference.qd[i] = qd[i];
-                            reference.qdd[i] = qdd[i];
-                        }
-                        guard.track(&reference).expect("track");
-                    }
-                }
-                checker.check(guard.state(), &what);
+        ];
+        run_phases(&mut guard, &mut checker, &format!("overshoot {overshoot}"), &phases, |guard, t| {
+            let (qd, qdd) = swinging_reference(&limits, t, overshoot);
+            for i in 0..7 {
+                // A reference position that swings with the velocity, kept inside the position
+                // margins by a small amplitude.
+                reference.q[i] = Q0[i] + 0.25 * (qd[i] / limits.velocity_max_rad_s[i]);
+                reference.qd[i] = qd[i];
+                reference.qdd[i] = qdd[i];
             }
-        }
+            guard.track(&reference).expect("track");
+        });
         assert!(guard.at_rest(), "overshoot {overshoot}: not at rest after the stop");
     }
 }
