@@ -513,6 +513,7 @@ class JointPlan:
     @property
     def n_pieces(self) -> int: ...
     def sample(self, t_s: float) -> tuple[_F64, _F64, _F64]: ...
+    def then(self, other: JointPlan) -> JointPlan: ...
 
 class ControllerCommand:
     q: _F64
@@ -529,6 +530,8 @@ class ControllerCommand:
     separation_slack_m: float
     handover_slack_m: float
     replan_requested: bool
+    frame: str | None
+    cost_at_tool: float
     target: _F64 | None
     step_ns: int
 
@@ -553,6 +556,9 @@ class Controller:
         tracker_model: _PositionModel | None = None,
         limb_speed_m_s: float | None = None,
         body_speed_m_s: float | None = None,
+        offering_speed_m_s: float | None = None,
+        limb_acceleration_m_s2: float | None = None,
+        body_acceleration_m_s2: float | None = None,
         reaction_s: float | None = None,
         handover_speed_m_s: float | None = None,
         handover_clearance_m: float | None = None,
@@ -562,6 +568,23 @@ class Controller:
     ) -> None: ...
     def track(self, offset: npt.ArrayLike | None = None, stop_distance_m: float | None = None) -> None: ...
     def plan_waypoints(self, waypoints: npt.ArrayLike, speed_fraction: float = 0.5) -> JointPlan: ...
+    def plan_from(
+        self,
+        q: Sequence[float],
+        qd: Sequence[float],
+        qdd: Sequence[float],
+        goal: Sequence[float],
+        speed_fraction: float = 0.5,
+    ) -> JointPlan: ...
+    def set_segmentation(
+        self,
+        *,
+        interaction_cost: float | None = None,
+        grasp_distance_m: float | None = None,
+        approach_limit_fraction: float | None = None,
+        entry_tolerance_m: float | None = None,
+        entry_speed_m_s: float | None = None,
+    ) -> None: ...
     def step(
         self,
         t_s: float,
@@ -591,6 +614,7 @@ class Controller:
         pass_through: bool = True,
         speed_scale: float = 0.5,
         check_step_s: float = 0.05,
+        offering_margin_m: float | None = None,
     ) -> None: ...
     @property
     def has_planner(self) -> bool: ...

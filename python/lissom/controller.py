@@ -62,6 +62,7 @@ __all__ = [
     "JointPlan",
     "Observation",
     "PlannerConfig",
+    "SegmentationConfig",
 ]
 
 
@@ -73,7 +74,8 @@ class PlannerConfig:
     ``world`` holds the static obstacles (boxes, capsules, world frame) and the arm's placement
     (``world_from_base``); ``None`` plans with no static obstacle, the arm at the origin. The
     person comes from the controller's observations (base frame). ``margins.human_m`` is kept
-    from the person, ``margins.obstacle_m`` from the obstacles. ``seed``, ``max_iterations``,
+    from the person (``offering_margin_m`` from the offering arm), ``margins.obstacle_m`` from
+    the obstacles. ``seed``, ``max_iterations``,
     ``step_rad``, ``shortcut_iterations`` configure RRT-Connect; ``timing``, ``speed_scale``
     (of the velocity limits; accelerations by its square, jerks by its cube) and
     ``check_step_s`` the timing through the waypoints (:func:`lissom.planner.time_parameterize`).
@@ -89,6 +91,31 @@ class PlannerConfig:
     timing: Literal["pass_through", "stop_at_each"] = "pass_through"
     speed_scale: float = 0.5
     check_step_s: float = 0.05
+    offering_margin_m: float | None = None
+    """Margin from the offering arm (capsules of kind ``"offering"``) [m]; ``None``: the
+    human margin. A hand-over's goal lies next to that arm, closer than the person's margin."""
+
+
+@dataclass(frozen=True)
+class SegmentationConfig:
+    """How a main trajectory sent with its object position (``Observation.object_in_base``) is
+    cut into the paper's three primitives (``None`` keeps the controller's default):
+
+    * cut 1 where the flange's safety cost reaches ``interaction_cost`` (0.1): before it a
+      joint segment in the robot frame;
+    * cut 2 where the flange comes within ``grasp_distance_m`` (0.15 m) of the object: until
+      then mode 1 tracks the entry point (fixed in the object frame) until within
+      ``entry_tolerance_m`` (0.02 m) and ``entry_speed_m_s`` (0.05 m/s) of it;
+    * the grasp approach, a Cartesian trajectory from the entry point to the main
+      trajectory's end in the object frame, followed in that moving frame (mode 2) at
+      ``approach_limit_fraction`` (0.4) of the Cartesian limits.
+    """
+
+    interaction_cost: float | None = None
+    grasp_distance_m: float | None = None
+    approach_limit_fraction: float | None = None
+    entry_tolerance_m: float | None = None
+    entry_speed_m_s: float | None = None
 
 
 def _check_planner_config(p: PlannerConfig) -> None:
@@ -128,9 +155,11 @@ class ControllerConfig:
 
     Speed and separation monitoring (ISO/TS 15066) is the stop: every cycle the arm's motion
     continued one cycle and then braked at the full limits must stay clear of each person
-    capsule grown by ``v_h * (age + reaction_s + cycle_s + t_stop) + stop_clearance_m``, where
-    ``v_h`` is the capsule's measured speed but never below ISO 13855's ``limb_speed_m_s`` = 2.0
-    m/s (hands, arms) or ``body_speed_m_s`` = 1.6 m/s (capsules of kind ``"body"``), ``age`` the
+    capsule grown by how far it can move in ``age + reaction_s + cycle_s + t_stop``, plus
+    ``stop_clearance_m``: from its measured speed (for the offering arm, kind ``"offering"``,
+    at least ``offering_speed_m_s`` = 0.5 m/s) at most at ``limb_acceleration_m_s2`` = 10 m/s^2
+    (``body_acceleration_m_s2`` = 4 m/s^2 for kind ``"body"``), and never farther than at ISO
+    13855's ``limb_speed_m_s`` = 2.0 m/s (``body_speed_m_s`` = 1.6 m/s); ``age`` the
     person observation's age (cycle time minus ``Human.t_s``, the capture time), ``reaction_s``
     = 0.01 s, ``t_stop`` the brake's duration and ``stop_clearance_m`` = 0.05 m the constant
     ``C + Z_d + Z_r``. The slow-down keeps ``slow_clearance_m`` = 0.03 m of that slack: it
@@ -161,12 +190,16 @@ class ControllerConfig:
     planner: PlannerConfig | None = None
     limb_speed_m_s: float | None = None
     body_speed_m_s: float | None = None
+    offering_speed_m_s: float | None = None
+    limb_acceleration_m_s2: float | None = None
+    body_acceleration_m_s2: float | None = None
     reaction_s: float | None = None
     handover_speed_m_s: float | None = None
     handover_clearance_m: float | None = None
     handover_zone_m: float | None = None
     tool_capsules: Sequence[tuple[npt.ArrayLike, npt.ArrayLike, float]] | None = None
     gripper_links: int | None = None
+    segmentation: SegmentationConfig | None = None
 
 
 @dataclass
@@ -251,6 +284,9 @@ class Controller:
             tracker_model=c.tracker_model,
             limb_speed_m_s=c.limb_speed_m_s,
             body_speed_m_s=c.body_speed_m_s,
+            offering_speed_m_s=c.offering_speed_m_s,
+            limb_acceleration_m_s2=c.limb_acceleration_m_s2,
+            body_acceleration_m_s2=c.body_acceleration_m_s2,
             reaction_s=c.reaction_s,
             handover_speed_m_s=c.handover_speed_m_s,
             handover_clearance_m=c.handover_clearance_m,
@@ -263,6 +299,15 @@ class Controller:
             ],
             gripper_links=c.gripper_links,
         )
+        if c.segmentation is not None:
+            g = c.segmentation
+            self._native.set_segmentation(
+                interaction_cost=g.interaction_cost,
+                grasp_distance_m=g.grasp_distance_m,
+                approach_limit_fraction=g.approach_limit_fraction,
+                entry_tolerance_m=g.entry_tolerance_m,
+                entry_speed_m_s=g.entry_speed_m_s,
+            )
         if c.planner is not None:
             p = c.planner
             _check_planner_config(p)
@@ -280,6 +325,7 @@ class Controller:
                 pass_through=p.timing == "pass_through",
                 speed_scale=float(p.speed_scale),
                 check_step_s=float(p.check_step_s),
+                offering_margin_m=p.offering_margin_m,
             )
 
     def step(self, observation: Observation) -> ControllerCommand:
@@ -303,6 +349,26 @@ class Controller:
     def plan_waypoints(self, waypoints: npt.ArrayLike, speed_fraction: float = 0.5) -> JointPlan:
         """A jerk-limited rest-to-rest plan through joint-space waypoints (N, dofs)."""
         return self._native.plan_waypoints(np.asarray(waypoints, float), speed_fraction)
+
+    def plan_from(
+        self,
+        *,
+        q: npt.ArrayLike,
+        qd: npt.ArrayLike,
+        qdd: npt.ArrayLike,
+        goal_q: npt.ArrayLike,
+        speed_fraction: float = 0.5,
+    ) -> JointPlan:
+        """One jerk-limited piece from the moving state ``(q, qd, qdd)`` to rest at ``goal_q``,
+        within ``speed_fraction`` of the joint limits: plan from :meth:`predict_switch_state`'s
+        state and send it with that ``plan_t1_s`` to switch to it at a future time (mode 3)."""
+        return self._native.plan_from(
+            np.asarray(q, float),
+            np.asarray(qd, float),
+            np.asarray(qdd, float),
+            np.asarray(goal_q, float),
+            speed_fraction,
+        )
 
     def replan(self, goal_q: npt.ArrayLike, human: Human | None = None) -> JointPlan:
         """A collision-free plan from the commanded state (which must be at rest) to ``goal_q``

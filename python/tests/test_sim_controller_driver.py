@@ -17,12 +17,12 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 import mujoco  # noqa: E402, F401  (a broken install must fail, not skip)
 import pytest
 from lissom.cli import main  # noqa: E402
-from lissom.sim.drivers import ControllerDriver  # noqa: E402
 from lissom.sim.handover import main_driver_name  # noqa: E402
 from lissom.sim.metrics import metrics  # noqa: E402
 from lissom.sim.outcome import LIMIT_TOLERANCE  # noqa: E402
 from lissom.sim.run import simulate  # noqa: E402
 from lissom.sim.scenario import shipped_scenario  # noqa: E402
+from lissom.sim.task import ControllerDriver  # noqa: E402
 
 HANDED_OVER = ["nominal", "distracted", "dropouts_outliers", "fast_hand", "intrusion", "slow_cycle"]
 

@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 from lissom import collision, robot  # noqa: E402
 from lissom.controller import Observation  # noqa: E402
-from lissom.sim.drivers import ControllerDriver, DriverConfig  # noqa: E402
+from lissom.sim.drivers import DriverConfig
 from lissom.sim.scene import ARM_MOUNT_HEIGHT_M, static_boxes_in_base  # noqa: E402
+from lissom.sim.task import ControllerDriver  # noqa: E402
 
 
 def table_world() -> collision.World:

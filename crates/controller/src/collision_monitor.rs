@@ -72,6 +72,15 @@ pub struct CollisionClearance {
     pub separation_step_s: Real,
 }
 
+/// `model` with the `tool` capsules (flange frame) added to its last link: the geometry the
+/// monitor checks, for a planner that must see the same arm.
+///
+/// # Errors
+/// [`CollisionError`] when the model cannot be rebuilt.
+pub fn model_with_tool(model: &RobotModel, tool_in_flange: &[Capsule]) -> Result<RobotModel, CollisionError> {
+    model_with_capsules(model, 0..model.links().len(), tool_in_flange)
+}
+
 /// `model` with the capsules of links `keep` only, and the `tool` capsules (flange frame)
 /// added to the last link when it is kept.
 fn model_with_capsules(

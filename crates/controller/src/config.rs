@@ -6,6 +6,7 @@ use lissom_math::Real;
 use lissom_tracking::{MotionModel, PositionTrackerConfig};
 
 use crate::costmap::CostConfig;
+use crate::io::CapsuleKind;
 
 /// Largest number of joints the controller handles (the OTG's capacity).
 pub const MAX_JOINTS: usize = lissom_otg::MAX_DOFS;
@@ -116,9 +117,11 @@ pub struct Timeouts {
 }
 
 /// Speed and separation monitoring (ISO/TS 15066): the protective separation distance from
-/// each person capsule is `v_h * (age + reaction_s + cycle_s + t_stop) + C`, where `v_h` is the
-/// capsule's speed (measured by differencing successive person observations, never below its
-/// standard approach speed), `age` the observation's age (the cycle's time minus the
+/// each person capsule is its reach in `age + reaction_s + cycle_s + t_stop` plus `C`: the
+/// distance it covers from its measured speed (differenced over successive person
+/// observations) at its acceleration bound, capped by its standard approach speed (ISO/TS
+/// 15066 lets a monitored speed replace the standard one; [`PersonReach`]); `age` the
+/// observation's age (the cycle's time minus the
 /// [`crate::Human`]'s capture time: vision latency and any dropout), `t_stop` the duration of the
 /// guard's fastest brake from the commanded state one cycle ahead, and `C` is
 /// [`Thresholds::stop_clearance_m`]. The arm's swept volume over that cycle and brake must stay
@@ -135,16 +138,21 @@ pub struct Timeouts {
 /// `handover_clearance_m` from the capsules of kind [`crate::CapsuleKind::Offering`] and `C`
 /// from those of kind `Body`, and stays under the full separation from every other limb (the
 /// person's other arm). Every other link keeps the full separation from everything, the
-/// offering arm included. Within the zone the controller caps the tool's speed to
+/// offering arm included (at its monitored speed, `offering_speed_m_s` at least). Within the zone the controller caps the tool's speed to
 /// `handover_speed_m_s`, so the exception holds through the final approach.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SeparationConfig {
     /// Standard approach speed of a hand or arm close in (ISO 13855: 2.0 m/s for separations
-    /// up to 0.5 m) [m/s], for [`crate::CapsuleKind::Limb`] and `Offering` capsules.
+    /// up to 0.5 m) [m/s], for [`crate::CapsuleKind::Limb`] capsules.
     pub limb_speed_m_s: Real,
     /// Standard approach speed of the body (ISO 13855: 1.6 m/s) [m/s], for
     /// [`crate::CapsuleKind::Body`] capsules.
     pub body_speed_m_s: Real,
+    /// The least speed assumed for the offering arm ([`crate::CapsuleKind::Offering`]) [m/s]:
+    /// its measured speed is used above it. ISO/TS 15066 takes the standard speeds only for a
+    /// person whose speed is not monitored; the offering arm is tracked and its gesture is
+    /// slow, so the floor covers the measured speed's lag and noise.
+    pub offering_speed_m_s: Real,
     /// Reaction time beyond the observation's age and one cycle: the lag of the person's
     /// estimate (the capsules are used as observed; only the measured speed, differenced over
     /// a cycle or more, lags) and the servo's delay [s].
@@ -161,6 +169,90 @@ pub struct SeparationConfig {
     /// Two person observations closer in time than this are not differenced for a speed (the
     /// quotient would be noise) [s].
     pub speed_min_interval_s: Real,
+    /// The largest acceleration of a hand or arm [m/s^2]: from its measured speed a limb
+    /// reaches at most `v t + a t^2 / 2` in `t` (never more than at its standard speed).
+    pub limb_acceleration_m_s2: Real,
+    /// The largest acceleration of the body (torso, head) [m/s^2].
+    pub body_acceleration_m_s2: Real,
+}
+
+/// How far a person capsule can move in a given time: from its measured speed, at most at a
+/// bounded acceleration, and never beyond its standard speed's distance (ISO/TS 15066 takes
+/// the standard speed for a person who is not monitored; the person here is, every cycle).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PersonReach {
+    /// The speed it starts from [m/s].
+    pub speed_m_s: Real,
+    /// The acceleration bound [m/s^2].
+    pub acceleration_m_s2: Real,
+    /// The standard speed that caps the distance [m/s].
+    pub standard_m_s: Real,
+}
+
+impl PersonReach {
+    /// The distance covered in `t_s` [m].
+    pub fn distance_m(&self, t_s: Real) -> Real {
+        let t = t_s.max(0.0);
+        (self.speed_m_s * t + 0.5 * self.acceleration_m_s2 * t * t).min(self.standard_m_s * t)
+    }
+
+    /// The time from which the standard speed caps the distance [s].
+    fn capped_from_s(&self) -> Real {
+        if self.standard_m_s <= self.speed_m_s || self.acceleration_m_s2 <= 0.0 {
+            0.0
+        } else {
+            2.0 * (self.standard_m_s - self.speed_m_s) / self.acceleration_m_s2
+        }
+    }
+
+    /// How much longer than `t_s` the capsule needs to cover `slack_m` more [s]: the extra
+    /// stop time a separation slack allows an arm whose stop already takes `t_s`.
+    pub fn extra_time_s(&self, t_s: Real, slack_m: Real) -> Real {
+        let t = t_s.max(0.0);
+        let slack = slack_m.max(0.0);
+        let t_cap = self.capped_from_s();
+        if t >= t_cap || self.acceleration_m_s2 <= 0.0 {
+            return slack / self.standard_m_s;
+        }
+        // Accelerating: v (t + x) + a (t + x)^2 / 2 - d(t) = slack, for x.
+        let rate = self.speed_m_s + self.acceleration_m_s2 * t;
+        let a = self.acceleration_m_s2;
+        let x = (-rate + (rate * rate + 2.0 * a * slack).sqrt()) / a;
+        if t + x <= t_cap {
+            return x;
+        }
+        let left = slack - (self.distance_m(t_cap) - self.distance_m(t));
+        (t_cap - t) + left.max(0.0) / self.standard_m_s
+    }
+
+    /// The reach that bounds both `self` and `other` at every time.
+    pub fn max(&self, other: &Self) -> Self {
+        Self {
+            speed_m_s: self.speed_m_s.max(other.speed_m_s),
+            acceleration_m_s2: self.acceleration_m_s2.max(other.acceleration_m_s2),
+            standard_m_s: self.standard_m_s.max(other.standard_m_s),
+        }
+    }
+
+    /// No motion at all.
+    pub const NONE: Self = Self { speed_m_s: 0.0, acceleration_m_s2: 0.0, standard_m_s: 0.0 };
+}
+
+impl SeparationConfig {
+    /// The reach of a capsule of `kind` measured moving at `measured_m_s`: limbs and the body
+    /// from their measured speed at their acceleration bounds, capped by their standard
+    /// speeds; the offering arm from at least `offering_speed_m_s`.
+    pub fn reach_of(&self, kind: CapsuleKind, measured_m_s: Real) -> PersonReach {
+        let (floor, acceleration, standard) = match kind {
+            CapsuleKind::Body => (0.0, self.body_acceleration_m_s2, self.body_speed_m_s),
+            CapsuleKind::Limb => (0.0, self.limb_acceleration_m_s2, self.limb_speed_m_s),
+            CapsuleKind::Offering => {
+                (self.offering_speed_m_s, self.limb_acceleration_m_s2, self.limb_speed_m_s)
+            }
+        };
+        let speed = measured_m_s.max(floor);
+        PersonReach { speed_m_s: speed, acceleration_m_s2: acceleration, standard_m_s: standard.max(speed) }
+    }
 }
 
 /// Limits of the speed factor `k = ds/dt` of the time law.
@@ -255,11 +347,14 @@ impl ControllerConfig {
             separation: SeparationConfig {
                 limb_speed_m_s: 2.0,
                 body_speed_m_s: 1.6,
+                offering_speed_m_s: 0.5,
                 reaction_s: 0.01,
                 handover_speed_m_s: 0.25,
                 handover_clearance_m: 0.01,
                 handover_zone_m: 0.45,
                 speed_min_interval_s: 0.02,
+                limb_acceleration_m_s2: 10.0,
+                body_acceleration_m_s2: 4.0,
             },
             time_law: TimeLawLimits { rate_change_max_per_s: 2.0, rate_jerk_max_per_s2: 20.0 },
             costs: CostConfig::default_human(),
@@ -311,6 +406,9 @@ impl ControllerConfig {
         let s = &self.separation;
         positive("separation.limb_speed_m_s", s.limb_speed_m_s)?;
         positive("separation.body_speed_m_s", s.body_speed_m_s)?;
+        positive("separation.offering_speed_m_s", s.offering_speed_m_s)?;
+        positive("separation.limb_acceleration_m_s2", s.limb_acceleration_m_s2)?;
+        positive("separation.body_acceleration_m_s2", s.body_acceleration_m_s2)?;
         positive("separation.handover_speed_m_s", s.handover_speed_m_s)?;
         let non_negative = |field: &'static str, value: Real| {
             if value.is_finite() && value >= 0.0 {

@@ -103,10 +103,10 @@ pub struct Controller {
     /// The hand-over's plain clearance slack of the gripper [m] (infinite outside it).
     pub(crate) handover_slack_m: Real,
     pub(crate) offering_distance_m: Real,
-    /// The largest person speed the separation check grew a capsule with [m/s], and the stop
-    /// time its slack allows: each link group's brake plus its slack beyond
-    /// `slow_clearance_m` at that speed, the smaller [s] (for the slow-down).
-    pub(crate) separation_person_speed_m_s: Real,
+    /// The reach bounding every capsule's that the separation check grew them with, and the
+    /// stop time its slack allows: each link group's brake plus the time that reach takes to
+    /// cover its slack beyond `slow_clearance_m`, the smaller [s] (for the slow-down).
+    pub(crate) separation_reach: crate::config::PersonReach,
     pub(crate) separation_stop_time_s: Real,
     /// The same for the joints that move only the gripper's links: its group's alone [s].
     pub(crate) separation_stop_time_gripper_s: Real,
@@ -207,7 +207,7 @@ impl Controller {
             separation_slack_m: Real::INFINITY,
             handover_slack_m: Real::INFINITY,
             offering_distance_m: Real::INFINITY,
-            separation_person_speed_m_s: 0.0,
+            separation_reach: crate::config::PersonReach::NONE,
             separation_stop_time_s: Real::INFINITY,
             separation_stop_time_gripper_s: Real::INFINITY,
             separation_links_joints: 0,

@@ -47,8 +47,9 @@ pub enum CapsuleKind {
     Limb = 0,
     /// Torso, head, legs: `SeparationConfig::body_speed_m_s`.
     Body = 1,
-    /// The hand and forearm holding the object: a limb for every link but the gripper, which
-    /// may approach it slowly in the hand-over (see `SeparationConfig::handover_speed_m_s`).
+    /// The arm holding the object: tracked, so at its measured speed (at least
+    /// `SeparationConfig::offering_speed_m_s`) for every link but the gripper, which may
+    /// approach it slowly in the hand-over (see `SeparationConfig::handover_speed_m_s`).
     Offering = 2,
 }
 

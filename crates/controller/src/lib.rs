@@ -39,9 +39,9 @@ mod switch;
 mod timelaw;
 mod trajectory;
 
-pub use collision_monitor::{CollisionClearance, DEFAULT_GRIPPER_LINKS};
+pub use collision_monitor::{model_with_tool, CollisionClearance, DEFAULT_GRIPPER_LINKS};
 pub use config::{
-    CartesianLimits, ConfigError, ControllerConfig, JointLimitSet, SeparationConfig, Thresholds,
+    CartesianLimits, ConfigError, ControllerConfig, JointLimitSet, PersonReach, SeparationConfig, Thresholds,
     TimeLawLimits, Timeouts, MAX_JOINTS,
 };
 pub use controller::Controller;

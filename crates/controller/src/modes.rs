@@ -147,7 +147,7 @@ impl Controller {
             return 1.0;
         }
         let k = match path_s {
-            Some((tau_s, end_s)) if self.separation_person_speed_m_s > 0.0 => {
+            Some((tau_s, end_s)) if self.separation_reach.standard_m_s > 0.0 => {
                 let l = &self.config.joint_limits;
                 let n = self.model.dofs();
                 let mut k: Real = 1.0;
@@ -169,7 +169,7 @@ impl Controller {
                 // Rounded down: the factor is a limit here.
                 (k * 20.0).floor() / 20.0
             }
-            _ if self.separation_person_speed_m_s > 0.0 => {
+            _ if self.separation_reach.standard_m_s > 0.0 => {
                 // The Cartesian modes: their joint speeds scale about with the factor (it
                 // scales the Cartesian speed limit), so the commanded ones at `k_now` give it.
                 let l = &self.config.joint_limits;

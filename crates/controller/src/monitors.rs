@@ -5,6 +5,7 @@
 use lissom_frames::Rotation;
 use lissom_math::Real;
 
+use crate::config::PersonReach;
 use crate::controller::Controller;
 use crate::events::{EventKind, ReplanCause, SuspendCause};
 use crate::io::{CapsuleKind, Observation, Status, Vec3, MAX_BODY_CAPSULES};
@@ -13,6 +14,15 @@ use crate::primitive::{ControlPrimitive, Segment, TaskFrame};
 use crate::supervisor::{SupervisorState, Trigger};
 use crate::trajectory::JointState;
 use lissom_otg::{plan, ControlInterface, Synchronization};
+
+/// The arm's closing speed counted in the slow-down's stop time is at most this [m/s] (a
+/// kinematic failure reports an infinite tool speed).
+const MAX_CLOSING_M_S: Real = 5.0;
+
+/// The share of the extra stop time a slack allows that the slow-down grants: the rest pays for
+/// the arm's longer way toward the person during a longer brake, which the slack's inverse
+/// does not see.
+const STOP_TIME_SHARE: Real = 1.0;
 
 /// A target point and its velocity in the base frame.
 #[derive(Debug, Clone, Copy)]
@@ -109,7 +119,8 @@ impl Controller {
 
     /// Speed and separation monitoring (ISO/TS 15066, see [`crate::SeparationConfig`]): the
     /// arm's motion if it continues one cycle and then brakes at the full limits, swept against
-    /// the person's capsules each grown by `v_h * (age + reaction + cycle + t_stop) + C`. Sets
+    /// the person's capsules each grown by how far it can move in `age + reaction + cycle +
+    /// t_stop` ([`crate::SeparationConfig::reach_of`]) plus `C`. Sets
     /// `separation_slack_m` (below 0: stop), `clearance_m` (the distance now) and
     /// `offering_distance_m`.
     fn update_separation(&mut self, t_s: Real) {
@@ -176,12 +187,14 @@ impl Controller {
         // The hand-over's plain clearances of the gripper (checked on their own: they are no
         // separation the slow-down can buy with speed).
         let mut plain = CapsuleGrowth::none();
-        self.separation_person_speed_m_s = 0.0;
+        self.separation_reach = PersonReach::NONE;
         for (i, kind) in person.capsule_kinds().iter().enumerate() {
-            let standard = if *kind == CapsuleKind::Body { sep.body_speed_m_s } else { sep.limb_speed_m_s };
-            let v = standard.max(self.person_speed_m_s[i]);
-            self.separation_person_speed_m_s = self.separation_person_speed_m_s.max(v);
-            growth.links_m[i] = Some(v * (reaction_s + links_brake_s) + c_m);
+            let reach = sep.reach_of(*kind, self.person_speed_m_s[i]);
+            let links_t = reaction_s + links_brake_s;
+            let gripper_t = reaction_s + brake_s;
+            // The slow-down buys stop time against the reach that bounds every capsule's.
+            self.separation_reach = self.separation_reach.max(&reach);
+            growth.links_m[i] = Some(reach.distance_m(links_t) + c_m);
             match (kind, handover) {
                 // The consented approach still sees the offering arm close in at its measured
                 // speed toward the gripper on a joint path (a hand reaching 0.3 m/s toward it
@@ -191,7 +204,7 @@ impl Controller {
                         Some(closing_m_s[i] * (reaction_s + brake_s) + sep.handover_clearance_m)
                 }
                 (CapsuleKind::Body, true) => plain.gripper_m[i] = Some(c_m),
-                _ => growth.gripper_m[i] = Some(v * (reaction_s + brake_s) + c_m),
+                _ => growth.gripper_m[i] = Some(reach.distance_m(gripper_t) + c_m),
             }
         }
         let plan = &self.brake_plan;
@@ -216,12 +229,31 @@ impl Controller {
         let slack_gripper =
             self.monitor.separation_slack_m(&self.model, &mut motion, horizon_s, &gripper_only);
         self.separation_slack_m = slack_links.min(slack_gripper);
-        let v_h = self.separation_person_speed_m_s;
+        // The slack closes at the person's reach and at the arm's own speed: a longer stop is
+        // also a longer way toward the person.
+        let reach = PersonReach {
+            speed_m_s: self.separation_reach.speed_m_s + tool_speed.min(MAX_CLOSING_M_S),
+            standard_m_s: self.separation_reach.standard_m_s + tool_speed.min(MAX_CLOSING_M_S),
+            ..self.separation_reach
+        };
         let reserve_m = self.config.thresholds.slow_clearance_m;
-        if v_h > 0.0 {
-            self.separation_stop_time_gripper_s = brake_s + (slack_gripper - reserve_m) / v_h;
+        if reach.standard_m_s > 0.0 {
+            // Below the reserve the allowed stop time is shorter than the brake's.
+            let stop_time = |brake: Real, slack: Real| {
+                let spare = slack - reserve_m;
+                if spare >= 0.0 {
+                    brake + STOP_TIME_SHARE * reach.extra_time_s(reaction_s + brake, spare)
+                } else {
+                    brake
+                        - (-spare)
+                            / reach
+                                .standard_m_s
+                                .max(reach.speed_m_s + reach.acceleration_m_s2 * (reaction_s + brake))
+                }
+            };
+            self.separation_stop_time_gripper_s = stop_time(brake_s, slack_gripper);
             self.separation_stop_time_s =
-                (links_brake_s + (slack_links - reserve_m) / v_h).min(self.separation_stop_time_gripper_s);
+                stop_time(links_brake_s, slack_links).min(self.separation_stop_time_gripper_s);
         }
         self.handover_slack_m = if handover {
             self.monitor.separation_slack_m(&self.model, &mut motion, horizon_s, &plain)

@@ -180,6 +180,42 @@ impl JointTrajectory {
         Ok(out)
     }
 
+    /// `self` followed by `other` (which must start where `self` ends).
+    pub fn then(&self, other: &Self) -> Result<Self, TrajectoryError> {
+        let mut pieces = Vec::with_capacity(self.pieces.len() + other.pieces.len());
+        pieces.extend_from_slice(&self.pieces);
+        pieces.extend_from_slice(&other.pieces);
+        Self::from_pieces(&pieces)
+    }
+
+    /// One jerk-limited piece from a moving `start` to rest at `goal_q`, every joint on its
+    /// own time (no synchronization: from a moving state a straight joint line does not
+    /// exist), within `speed_fraction` of the limits: the plan a mode-3 switch starts with.
+    pub fn from_state(
+        start: &JointState,
+        goal_q: &[Real],
+        limits: &JointLimitSet,
+        speed_fraction: Real,
+    ) -> Result<Self, TrajectoryError> {
+        let dofs = limits.dofs;
+        if goal_q.len() != dofs {
+            return Err(TrajectoryError::Dofs { index: 0, dofs: goal_q.len(), expected: dofs });
+        }
+        let mut input = limits_input(limits, speed_fraction);
+        input.synchronization = Synchronization::Time;
+        for i in 0..dofs {
+            input.current_position[i] = start.q[i];
+            input.current_velocity[i] = start.qd[i];
+            input.current_acceleration[i] = start.qdd[i];
+            input.target_position[i] = goal_q[i];
+        }
+        let mut piece = Trajectory::new();
+        plan(&input, &mut piece).map_err(|error| TrajectoryError::Plan { index: 0, error })?;
+        let mut out = Self::with_capacity(dofs);
+        out.push_unchecked(piece);
+        Ok(out)
+    }
+
     fn push_unchecked(&mut self, piece: Trajectory) {
         self.starts_s.push(self.duration_s);
         self.duration_s += piece.duration_s();

@@ -11,11 +11,14 @@
 //! capsule's radius is grown by `human_margin_m - obstacle_margin_m`. The distance between
 //! two capsules is the distance of their axes minus both radii, so "the arm keeps the obstacle
 //! margin from the grown capsule" is exactly "the arm keeps the human margin from the person".
+//! Capsules of the offering arm keep `offering_margin_m` instead.
 //! When the human margin is the smaller one and a radius would shrink below zero it is held
 //! at zero, which only makes the check stricter.
 
 use lissom_collision::{Arm, Obstacle, Scene, SweepConfig, WorldCapsule};
-use lissom_controller::{Human, JointLimitSet, JointState, JointTrajectory, Replanner, TrajectoryError};
+use lissom_controller::{
+    CapsuleKind, Human, JointLimitSet, JointState, JointTrajectory, Replanner, TrajectoryError,
+};
 use lissom_kinematics::RobotModel;
 use lissom_math::Real;
 use nalgebra::Point3;
@@ -98,6 +101,10 @@ pub struct PlannerReplanner<P: PathPlanner> {
     pub limits: JointLimitSet,
     /// Largest |velocity| [rad/s] and |acceleration| [rad/s^2] of a start taken as rest.
     pub rest_tolerance: Real,
+    /// The margin kept from the person's capsules of kind [`CapsuleKind::Offering`] [m]
+    /// (default: the human margin). A hand-over's goal lies next to the offering hand, within
+    /// the margin the rest of the person gets, but the path there must not brush that arm.
+    pub offering_margin_m: Real,
     arm: Arm,
     clearance: SweepConfig,
     scene: Scene,
@@ -119,6 +126,7 @@ impl<P: PathPlanner> PlannerReplanner<P> {
             },
             limits: JointLimitSet::from_model(arm.model()),
             rest_tolerance: 1e-6,
+            offering_margin_m: clearance.human_margin_m,
             arm,
             clearance,
             scene: Scene::new(obstacles),
@@ -149,9 +157,15 @@ impl<P: PathPlanner> PlannerReplanner<P> {
         let Some(human) = human else {
             return Ok(());
         };
-        let grow_m = self.clearance.human_margin_m - self.clearance.obstacle_margin_m;
+        let obstacle_m = self.clearance.obstacle_margin_m;
         let world_from_base = *self.arm.world_from_base();
-        for (index, c) in human.body().iter().enumerate() {
+        for (index, (c, kind)) in human.body().iter().zip(human.capsule_kinds()).enumerate() {
+            let margin_m = if *kind == CapsuleKind::Offering {
+                self.offering_margin_m
+            } else {
+                self.clearance.human_margin_m
+            };
+            let grow_m = margin_m - obstacle_m;
             let a = world_from_base * Point3::from(c.a_in_base_m);
             let b = world_from_base * Point3::from(c.b_in_base_m);
             // A negative radius is the caller's error, reported as such, not grown away.

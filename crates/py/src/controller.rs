@@ -9,9 +9,10 @@ use std::time::Instant;
 
 use lissom_collision::{Arm, Pose};
 use lissom_controller::{
-    BodyCapsule, CapsuleKind, CollisionClearance, Command, ControlPrimitive, Controller as RustController,
-    ControllerConfig, EventKind, Human, JointTrajectory, Mode, Observation, PlanUpdate, Replanner, Status,
-    StopCondition, SupervisorState, Vec3, VisionMeasurement, DEFAULT_GRIPPER_LINKS,
+    model_with_tool, BodyCapsule, CapsuleKind, CollisionClearance, Command, ControlPrimitive,
+    Controller as RustController, ControllerConfig, EventKind, Human, JointTrajectory, Mode, Observation,
+    PlanUpdate, Replanner, Status, StopCondition, SupervisorState, TaskFrame, Vec3, VisionMeasurement,
+    DEFAULT_GRIPPER_LINKS,
 };
 use lissom_kinematics::Capsule;
 use lissom_planner::{
@@ -123,6 +124,14 @@ impl PyJointPlan {
         self.inner.n_pieces()
     }
 
+    /// This plan followed by `other`, which must start where this one ends.
+    fn then(&self, py: Python<'_>, other: PyRef<'_, PyJointPlan>) -> PyResult<PyJointPlan> {
+        self.inner
+            .then(&other.inner)
+            .map(|inner| PyJointPlan { inner })
+            .map_err(|e| invalid(py, "other", e.to_string()))
+    }
+
     /// `(q, qd, qdd)` at `t_s`.
     fn sample<'py>(&self, py: Python<'py>, t_s: f64) -> ArrayTriple<'py> {
         let mut s = lissom_controller::JointState::zero();
@@ -171,6 +180,10 @@ pub struct PyCommand {
     handover_slack_m: f64,
     /// Whether a new plan is requested.
     replan_requested: bool,
+    /// The active primitive's task frame: `"robot"`, `"object"`, or `None`.
+    frame: Option<&'static str>,
+    /// The combined cost at the flange [0, 1].
+    cost_at_tool: f64,
     /// Predicted target position [m], when tracked.
     target: Option<Py<PyArray1<f64>>>,
     /// Time spent inside the Rust `Controller::step` [ns] (measured by the binding).
@@ -187,6 +200,8 @@ pub struct PyController {
     replanner: Option<PlannerReplanner<RrtConnect>>,
     /// The person as last perceived (the replanner plans around it).
     last_human: Option<Human>,
+    /// The tool's capsules (flange frame): the planner's arm carries them too.
+    tool: Vec<Capsule>,
 }
 
 fn replan_error(py: Python<'_>, e: &ReplanError) -> PyErr {
@@ -273,7 +288,7 @@ impl PyController {
     #[pyo3(signature = (robot, q0, cycle_s=0.01, *, cartesian_velocity_max_m_s=None, cartesian_acceleration_max_m_s2=None,
         cartesian_jerk_max_m_s3=None, stop_clearance_m=None, slow_clearance_m=None, external_torque_n_m=None,
         target_lost_s=None, max_suspended_s=None, max_primitive_s=None, measurement_noise_m=None,
-        process_noise=None, tracker_model=None, limb_speed_m_s=None, body_speed_m_s=None, reaction_s=None,
+        process_noise=None, tracker_model=None, limb_speed_m_s=None, body_speed_m_s=None, offering_speed_m_s=None, limb_acceleration_m_s2=None, body_acceleration_m_s2=None, reaction_s=None,
         handover_speed_m_s=None, handover_clearance_m=None, handover_zone_m=None, tool_capsules=None,
         gripper_links=None))]
     #[allow(clippy::too_many_arguments)]
@@ -296,6 +311,9 @@ impl PyController {
         tracker_model: Option<&str>,
         limb_speed_m_s: Option<f64>,
         body_speed_m_s: Option<f64>,
+        offering_speed_m_s: Option<f64>,
+        limb_acceleration_m_s2: Option<f64>,
+        body_acceleration_m_s2: Option<f64>,
         reaction_s: Option<f64>,
         handover_speed_m_s: Option<f64>,
         handover_clearance_m: Option<f64>,
@@ -323,6 +341,9 @@ impl PyController {
         set(&mut c.timeouts.max_primitive_s, max_primitive_s);
         set(&mut c.separation.limb_speed_m_s, limb_speed_m_s);
         set(&mut c.separation.body_speed_m_s, body_speed_m_s);
+        set(&mut c.separation.offering_speed_m_s, offering_speed_m_s);
+        set(&mut c.separation.limb_acceleration_m_s2, limb_acceleration_m_s2);
+        set(&mut c.separation.body_acceleration_m_s2, body_acceleration_m_s2);
         set(&mut c.separation.reaction_s, reaction_s);
         set(&mut c.separation.handover_speed_m_s, handover_speed_m_s);
         set(&mut c.separation.handover_clearance_m, handover_clearance_m);
@@ -382,6 +403,7 @@ impl PyController {
             dofs: n,
             replanner: None,
             last_human: None,
+            tool,
         })
     }
 
@@ -432,6 +454,86 @@ impl PyController {
         JointTrajectory::through_waypoints(&refs, &self.inner.config().joint_limits, speed_fraction)
             .map(|inner| PyJointPlan { inner })
             .map_err(|e| invalid(py, "waypoints", e.to_string()))
+    }
+
+    /// One jerk-limited piece from the moving state `(q, qd, qdd)` to rest at `goal` within
+    /// `speed_fraction` of the limits: a plan for a switch at a future `t1` (mode 3), from the
+    /// state [`predict_switch_state`] gives.
+    #[pyo3(signature = (q, qd, qdd, goal, speed_fraction=0.5))]
+    fn plan_from(
+        &self,
+        py: Python<'_>,
+        q: &Bound<'_, PyAny>,
+        qd: &Bound<'_, PyAny>,
+        qdd: &Bound<'_, PyAny>,
+        goal: &Bound<'_, PyAny>,
+        speed_fraction: f64,
+    ) -> PyResult<PyJointPlan> {
+        let n = self.dofs;
+        let mut start = lissom_controller::JointState::zero();
+        for (field, value, dst) in
+            [("q", q, &mut start.q), ("qd", qd, &mut start.qd), ("qdd", qdd, &mut start.qdd)]
+        {
+            let v = read_vector(py, field, value, n)?;
+            dst[..n].copy_from_slice(&v);
+        }
+        let goal = read_vector(py, "goal", goal, n)?;
+        if !(speed_fraction > 0.0 && speed_fraction <= 1.0) {
+            return Err(invalid(
+                py,
+                "speed_fraction",
+                format!("speed_fraction = {speed_fraction} must be in (0, 1]"),
+            ));
+        }
+        JointTrajectory::from_state(&start, &goal, &self.inner.config().joint_limits, speed_fraction)
+            .map(|inner| PyJointPlan { inner })
+            .map_err(|e| invalid(py, "goal", e.to_string()))
+    }
+
+    /// Configure how a plan sent with its object position is cut into primitives: safety cost
+    /// of cut 1, distance of the flange from the object at cut 2 [m], the grasp approach's
+    /// fraction of the Cartesian limits, and when the entry point counts as reached [m, m/s].
+    #[pyo3(signature = (*, interaction_cost=None, grasp_distance_m=None, approach_limit_fraction=None,
+        entry_tolerance_m=None, entry_speed_m_s=None))]
+    fn set_segmentation(
+        &mut self,
+        py: Python<'_>,
+        interaction_cost: Option<f64>,
+        grasp_distance_m: Option<f64>,
+        approach_limit_fraction: Option<f64>,
+        entry_tolerance_m: Option<f64>,
+        entry_speed_m_s: Option<f64>,
+    ) -> PyResult<()> {
+        let mut c = *self.inner.segmentation_config_mut();
+        for (field, value, dst, allow_zero) in [
+            ("segmentation.interaction_cost", interaction_cost, &mut c.interaction_cost, true),
+            ("segmentation.grasp_distance_m", grasp_distance_m, &mut c.grasp_distance_m, false),
+            (
+                "segmentation.approach_limit_fraction",
+                approach_limit_fraction,
+                &mut c.approach_limit_fraction,
+                false,
+            ),
+            ("segmentation.entry_tolerance_m", entry_tolerance_m, &mut c.entry_tolerance_m, false),
+            ("segmentation.entry_speed_m_s", entry_speed_m_s, &mut c.entry_speed_m_s, false),
+        ] {
+            if let Some(v) = value {
+                check_positive(py, field, v, allow_zero)?;
+                *dst = v;
+            }
+        }
+        if c.approach_limit_fraction > 1.0 {
+            return Err(invalid(
+                py,
+                "segmentation.approach_limit_fraction",
+                format!(
+                    "segmentation.approach_limit_fraction = {} must be in (0, 1]",
+                    c.approach_limit_fraction
+                ),
+            ));
+        }
+        *self.inner.segmentation_config_mut() = c;
+        Ok(())
     }
 
     /// One control cycle.
@@ -512,6 +614,11 @@ impl PyController {
             separation_slack_m: c.separation_slack_m,
             handover_slack_m: c.handover_slack_m,
             replan_requested: c.replan_requested,
+            frame: self.inner.active_primitive().map(|i| match self.inner.primitives()[i].frame {
+                TaskFrame::Robot => "robot",
+                TaskFrame::Object { .. } => "object",
+            }),
+            cost_at_tool: c.cost_at_tool,
             target: c.target_in_base_m.map(|t| PyArray1::from_slice(py, t.as_slice()).unbind()),
             step_ns,
         })
@@ -522,7 +629,7 @@ impl PyController {
     /// one), the margins, and the timing through the path's waypoints.
     #[pyo3(signature = (world=None, *, seed=0, max_iterations=5000, step_rad=0.3, shortcut_iterations=200,
         human_margin_m=0.05, obstacle_margin_m=0.02, self_margin_m=None, max_bisections=6, pass_through=true,
-        speed_scale=0.5, check_step_s=0.05))]
+        speed_scale=0.5, check_step_s=0.05, offering_margin_m=None))]
     #[allow(clippy::too_many_arguments)]
     fn set_planner(
         &mut self,
@@ -539,6 +646,7 @@ impl PyController {
         pass_through: bool,
         speed_scale: f64,
         check_step_s: f64,
+        offering_margin_m: Option<f64>,
     ) -> PyResult<()> {
         if max_iterations == 0 {
             return Err(invalid_input(
@@ -552,6 +660,9 @@ impl PyController {
         check_positive(py, "planner.step_rad", step_rad, false)?;
         check_positive(py, "planner.human_margin_m", human_margin_m, true)?;
         check_positive(py, "planner.obstacle_margin_m", obstacle_margin_m, true)?;
+        if let Some(m) = offering_margin_m {
+            check_positive(py, "planner.offering_margin_m", m, true)?;
+        }
         if let Some(m) = self_margin_m {
             check_positive(py, "planner.self_margin_m", m, true)?;
         }
@@ -598,6 +709,20 @@ impl PyController {
                 (arm, Vec::new())
             }
         };
+        // The planner's arm carries the tool the monitor checks: a path clear of the person
+        // for the bare arm could run the gripper into the hand.
+        let arm = if self.tool.is_empty() {
+            arm
+        } else {
+            let bad = |e: lissom_collision::CollisionError| {
+                invalid_input(py, e.to_string(), Some("robot"), None, None)
+            };
+            let mut tooled =
+                Arm::new(model_with_tool(arm.model(), &self.tool).map_err(bad)?, *arm.world_from_base())
+                    .map_err(bad)?;
+            tooled.set_self_collision_pairs(arm.self_collision_pairs()).map_err(bad)?;
+            tooled
+        };
         let clearance = sweep_config(human_margin_m, obstacle_margin_m, self_margin_m, 0.0, max_bisections);
         let planner =
             RrtConnect::new(RrtConnectConfig { seed, max_iterations, step_rad, shortcut_iterations });
@@ -610,6 +735,7 @@ impl PyController {
         };
         // The plans must pass the controller's own checks.
         replanner.limits = self.inner.config().joint_limits;
+        replanner.offering_margin_m = offering_margin_m.unwrap_or(human_margin_m);
         self.replanner = Some(replanner);
         Ok(())
     }
@@ -635,18 +761,6 @@ impl PyController {
             Some(h) if !h.is_none() => Some(read_human(py, h)?),
             _ => self.last_human,
         };
-        // The planner plans around the person but not around the offering hand and forearm:
-        // its goals (the pre-grasp pose) lie next to them; the controller's speed and
-        // separation monitoring keeps the gripper's approach to them slow.
-        let human = human.map(|h| {
-            let mut kept = Human { n_capsules: 0, ..h };
-            for (c, kind) in h.body().iter().zip(h.capsule_kinds()) {
-                if *kind != CapsuleKind::Offering {
-                    kept.push_capsule_of(*c, *kind);
-                }
-            }
-            kept
-        });
         let Some(replanner) = self.replanner.as_mut() else {
             return Err(invalid_input(
                 py,
@@ -740,6 +854,9 @@ impl PyController {
         d.set_item("slow_clearance_m", c.thresholds.slow_clearance_m)?;
         let sep = &c.separation;
         d.set_item("limb_speed_m_s", sep.limb_speed_m_s)?;
+        d.set_item("offering_speed_m_s", sep.offering_speed_m_s)?;
+        d.set_item("limb_acceleration_m_s2", sep.limb_acceleration_m_s2)?;
+        d.set_item("body_acceleration_m_s2", sep.body_acceleration_m_s2)?;
         d.set_item("body_speed_m_s", sep.body_speed_m_s)?;
         d.set_item("reaction_s", sep.reaction_s)?;
         d.set_item("handover_speed_m_s", sep.handover_speed_m_s)?;

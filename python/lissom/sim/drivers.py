@@ -11,30 +11,27 @@ driver plug in:
   options make the baselines: ``estimator="raw"`` tracks the raw vision without the Kalman
   filter, ``target_motion="at_rest"`` replans to the target as if it were at rest each cycle
   (servo-style smoothing).
-* :class:`ControllerDriver`, which adapts ``lissom.Controller`` (the project's reactive
-  controller) when the installed ``lissom`` has it.
+* :class:`lissom.sim.task.ControllerDriver`, the hand-over task on ``lissom.Controller`` (the
+  project's reactive controller): the driver of ``lissom handover``; the built-in one is the
+  baselines' (raw vision, servo).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Literal, Protocol
+from typing import Literal, Protocol
 
 import numpy as np
 import numpy.typing as npt
 
-from lissom import IkError, otg, tracking
+from lissom import otg, tracking
 from lissom.robot import Arm
 from lissom.sim.geometry import RobotCapsules, capsule_distances, norm
-
-if TYPE_CHECKING:
-    # Only in builds with the controller; imported where it is used.
-    from lissom.controller import ControllerCommand, Human
+from lissom.sim.grasp import GraspGeometry, tool_pose
 
 __all__ = [
     "Command",
-    "ControllerDriver",
     "Driver",
     "DriverConfig",
     "Observation",
@@ -43,6 +40,7 @@ __all__ = [
     "ReactiveDriver",
     "VisionMeasurement",
     "make_driver",
+    "tool_pose",
 ]
 
 F64 = npt.NDArray[np.float64]
@@ -117,6 +115,14 @@ class Command:
     primitive: str
     target_estimate: F64 | None = None
     events: list[tuple[str, str]] = field(default_factory=list)
+    frame: str = ""
+    """The active primitive's task frame (``"robot"``, ``"object"``; empty when none)."""
+    speed_factor: float = 1.0
+    """The time law's speed factor ``ds/dt`` (1: as planned)."""
+    cost: float = 0.0
+    """The combined cost (the paper's cost maps) at the tool [0, 1]."""
+    separation_slack_m: float = math.inf
+    """Speed and separation monitoring's slack beyond the protective distance [m]."""
 
 
 class Driver(Protocol):
@@ -205,43 +211,35 @@ class DriverConfig:
     predicted-collision stop [m]."""
     planner_obstacle_margin_m: float = 0.03
     """Clearance the planner keeps from the table [m]."""
+    planner_offering_margin_m: float = 0.04
+    """Clearance the planner keeps from the offering arm [m]: above the hand-over's clearance
+    of the gripper (``ControllerConfig.handover_clearance_m``, 1 cm), so that the reach does not
+    brush the hand into a stop, and below the pre-grasp pose's distance to the hand."""
     separation_margin_m: float = 0.03
     """The controller's speed and separation constant term ``C + Z_d + Z_r``
     (``ControllerConfig.stop_clearance_m``): 3 cm, since the simulator gives the person's
     capsules exactly (the controller's default, 5 cm, is for a real body tracker). Every 2 cm
     is 10 ms of brake at the 2 m/s approach speed: 5 cm makes the hand-over miss the 20 s runs."""
+    grasp_cut_m: float = 0.22
+    """The controller's cut 2: where the flange comes this close to the object's centre the grasp
+    approach in the object frame begins (``SegmentationConfig.grasp_distance_m``) [m]. The flange
+    is about 0.26 m from it at the pre-grasp pose and 0.14 m at the grasp."""
+    entry_tolerance_m: float = 0.05
+    entry_speed_m_s: float = 0.3
+    """The entry point counts as reached this close to it [m] and below this speed relative to
+    it [m/s] (``SegmentationConfig``): the grasp approach that follows is defined in the object
+    frame and starts from where the tool is, so the entry need not be tight, and the noisy
+    estimate of a swaying object rarely grants the default 2 cm and 5 cm/s."""
+    controller_tracker_model: str = "imm"
+    """The controller's object tracker (``ControllerConfig.tracker_model``)."""
+    retreat_speed_fraction: float = 0.3
+    """The retreat's plan home keeps this fraction of the joint velocity, acceleration and jerk
+    limits: it starts next to the person, where a faster plan's longer brake would stop it."""
     planner_seed: int = 1
-    planner_speed_scale: float = 0.8
+    planner_speed_scale: float = 0.5
     """The planner's timing scales the velocity limits by this, accelerations by its square and
     jerks by its cube (``PlannerConfig.speed_scale``); 0.8 gives 0.8 / 0.64 / 0.51 of the
     limits, about as fast as the straight line at ``speed_scale`` = 0.6 of all three."""
-
-
-def tool_pose(point: F64, tcp_from_flange_m: float, tilt_rad: float) -> F64:
-    """``arm_from_flange`` (4, 4) that puts the tool point at ``point``, the gripper pointing
-    away from the arm's axis and ``tilt_rad`` down from horizontal, fingers either side (along
-    the horizontal ``y``) of an upright object.
-
-    Why tilted: a horizontal gripper at hand height puts the LWR's wrist near its singularity
-    (joint 6 near zero); about 45 degrees down keeps it well conditioned.
-    """
-    # Scalar arithmetic: this runs several times per cycle, and numpy's small-array calls
-    # (cross, norm) cost more than the maths.
-    px, py, pz = float(point[0]), float(point[1]), float(point[2])
-    n = math.hypot(px, py)
-    dx, dy = (px / n, py / n) if n > 1e-6 else (1.0, 0.0)
-    c, s = math.cos(tilt_rad), math.sin(tilt_rad)
-    # z = cos(tilt) d - sin(tilt) up, y = up x d (horizontal), x = y x z.
-    zx, zy, zz = c * dx, c * dy, -s
-    r = tcp_from_flange_m
-    return np.array(
-        [
-            [-s * dx, -dy, zx, px - r * zx],
-            [-s * dy, dx, zy, py - r * zy],
-            [-c, 0.0, zz, pz - r * zz],
-            [0.0, 0.0, 0.0, 1.0],
-        ]
-    )
 
 
 class _Estimator:
@@ -301,12 +299,18 @@ class ReactiveDriver:
         self.target_motion = target_motion
         self.estimator = _Estimator(estimator, self.config)
         self.capsules = RobotCapsules(arm, tcp_from_flange_m)
-        # The arm's reach, from its zero pose (joint origins on a vertical line): the shoulder,
-        # the elbow, the wrist centre and the flange.
-        origins = np.asarray(arm.link_poses(np.zeros(arm.dofs)))[:, :3, 3]
-        self.shoulder = origins[2]
-        self.reach_m = norm(origins[4] - origins[2]) + norm(origins[6] - origins[4])
-        self.wrist_from_flange_m = norm(origins[-1] - origins[6])
+        c = self.config
+        self.geometry = GraspGeometry(
+            arm,
+            tcp_from_flange_m=tcp_from_flange_m,
+            approach_tilt_rad=c.approach_tilt_rad,
+            pregrasp_offset_m=c.pregrasp_offset_m,
+            reach_fraction=c.reach_fraction,
+            ik_seed_q=c.ik_seed_q,
+        )
+        self._within_reach = self.geometry.within_reach
+        self._ik = self.geometry.ik
+        self.tcp = self.geometry.tcp
         limits = arm.joint_limits
         self.vmax = np.asarray(limits["velocity_max"])
         self.amax = np.asarray(limits["acceleration_max"])
@@ -364,41 +368,6 @@ class ReactiveDriver:
             max_acceleration=[0.5],
             max_jerk=[5.0],
         )
-
-    def _within_reach(self, point: F64) -> tuple[F64, float]:
-        """``point`` moved toward the shoulder until the wrist centre is ``reach_fraction`` of
-        full stretch from it, and how far it moved [m] (0 when already within).
-
-        Why: the tool's orientation is fixed by the point (see :func:`tool_pose`), so the
-        wrist centre is the point minus a fixed offset; near full stretch the arm is singular,
-        IK stalls and the IK solutions swing the joints. The wrist centre and the point move
-        together along the shoulder-wrist line (the azimuth, and so the tool's axis, stay).
-        """
-        z = tool_pose(point, 0.0, self.config.approach_tilt_rad)[:3, 2]
-        wrist = point - (self.tcp_from_flange_m + self.wrist_from_flange_m) * z
-        out = wrist - self.shoulder
-        d = norm(out)
-        limit = self.config.reach_fraction * self.reach_m
-        if d <= limit:
-            return point, 0.0
-        return point - (d - limit) / d * out, d - limit
-
-    def _ik(self, point: F64, seed: F64) -> F64 | None:
-        try:
-            q = self.arm.ik(
-                tool_pose(point, self.tcp_from_flange_m, self.config.approach_tilt_rad),
-                seed,
-                position_tolerance_m=1e-4,
-                rotation_tolerance_rad=1e-3,
-                max_iterations=60,
-            )
-        except IkError:
-            return None
-        return np.asarray(q)
-
-    def tcp(self, q: F64) -> F64:
-        flange = self.arm.fk(q)
-        return flange[:3, 3] + self.tcp_from_flange_m * flange[:3, 2]
 
     def _body_distance(self, obs: Observation) -> float:
         """Smallest clearance from the arm (now and a little ahead) to the person: the surface
@@ -761,392 +730,7 @@ class ReactiveDriver:
             events.append(("primitive", "grasp -> hold"))
 
 
-class ControllerDriver:
-    """Drives the arm with ``lissom.Controller`` (the project's reactive controller).
-
-    The controller runs motions; it has no gripper and no notion of a hand-over. This adapter is
-    the small task layer above it (the paper's planner and supervisor roles): it plans the
-    joint-space reach to the pre-grasp pose (mode 3, a new main trajectory), then loads mode-1
-    target-tracking primitives (pre-grasp point, then grasp point, then hold on the object),
-    closes the gripper, and retreats home with a second joint plan once the person lets go.
-    Every cycle it translates the simulator's observation into ``lissom.controller.Observation``
-    and the controller's command back into a :class:`Command`.
-    """
-
-    auto_default = True
-    """Whether ``--driver auto`` picks this adapter: every shipped scenario ends as expected with
-    it (python/tests/test_sim_controller_driver.py)."""
-
-    @staticmethod
-    def available() -> bool:
-        """Whether this build has a ``lissom.Controller`` this adapter can drive."""
-        import lissom
-
-        return hasattr(lissom, "Controller")
-
-    def __init__(
-        self,
-        arm: Arm,
-        *,
-        cycle_s: float,
-        tcp_from_flange_m: float,
-        config: DriverConfig | None = None,
-        name: str = "lissom",
-    ) -> None:
-        if not self.available():
-            raise RuntimeError("this lissom build has no Controller; use the built-in driver")
-        from lissom.collision import Margins, World
-        from lissom.controller import Controller, ControllerConfig, PlannerConfig
-        from lissom.sim.geometry import gripper_capsules_in_flange
-        from lissom.sim.scene import ARM_MOUNT_HEIGHT_M, static_boxes_in_base
-
-        self.arm = arm
-        self.name = name
-        self.cycle_s = cycle_s
-        self.config = config or DriverConfig()
-        self.tcp_from_flange_m = tcp_from_flange_m
-        # The built-in driver's geometry (reach limit, tool pose IK) plans the reach; its own
-        # cycle is never run.
-        self.geometry = ReactiveDriver(
-            arm, cycle_s=cycle_s, tcp_from_flange_m=tcp_from_flange_m, config=config
-        )
-        self.q_home = self.geometry.q_home.copy()
-        c = self.config
-        planner = None
-        if c.planner == "rrt_connect":
-            # The controller's frame is the arm's base, ARM_MOUNT_HEIGHT_M above the floor.
-            world = World(arm)
-            for center, half in static_boxes_in_base():
-                world.add_box(center=center - np.array([0.0, 0.0, ARM_MOUNT_HEIGHT_M]), half_extents_m=half)
-            planner = PlannerConfig(
-                world=world,
-                seed=c.planner_seed,
-                margins=Margins(human_m=c.planner_human_margin_m, obstacle_m=c.planner_obstacle_margin_m),
-                speed_scale=c.planner_speed_scale,
-            )
-        elif c.planner != "straight":
-            raise ValueError(f"DriverConfig.planner must be 'rrt_connect' or 'straight', got {c.planner!r}")
-        self.controller = Controller(
-            ControllerConfig(
-                robot=arm,
-                q0=self.q_home,
-                cycle_s=cycle_s,
-                measurement_noise_m=c.measurement_noise_m,
-                process_noise=c.process_noise,
-                target_lost_s=c.lost_after_s,
-                # Speed and separation monitoring's constant term, and the gripper the model
-                # lacks.
-                stop_clearance_m=c.separation_margin_m,
-                tool_capsules=gripper_capsules_in_flange(tcp_from_flange_m),
-                planner=planner,
-            )
-        )
-        self.plan_events: list[tuple[str, str]] = []
-        """Planner outcomes not yet reported as events."""
-        self.phase = "waiting"
-        self.offset = np.zeros(3)
-        self.gripper_closed = False
-        self.gripper_closed_s = 0.0
-        self.cmd_q = self.q_home.copy()
-        self.cmd_qdd = np.zeros(arm.dofs)
-        self.pending_plan: object | None = None
-        self.unreachable_since_s: float | None = None
-        self.after_brake = "retreat"
-        """What follows the "braking" phase: "retreat" or "aborting" (both plan home)."""
-        self.unreachable_reported = False
-        self.last_step_t_s = -math.inf
-        self.last_target: F64 | None = None
-        self._capsule_rows: dict[bytes, list[tuple[int, float, str]]] = {}
-
-    # ---- the task layer ----
-
-    def _plan_to(self, q_target: F64) -> None:
-        """A rest-to-rest joint plan from the commanded joints to ``q_target``, sent next cycle
-        (the controller switches to it: mode 3): around the table and the person with the
-        real planner, or the straight line (configured, or when the planner finds no path)."""
-        if self.controller.has_planner:
-            from lissom.planner import PathPlanningError
-
-            try:
-                self.pending_plan = self.controller.replan(q_target)
-                pieces = self.pending_plan.n_pieces
-                self.plan_events.append(("plan", f"rrt_connect: {pieces} piece{'s' if pieces > 1 else ''}"))
-                return
-            except PathPlanningError as e:
-                self.plan_events.append(
-                    ("plan", f"straight line: planner found no path ({type(e).__name__})")
-                )
-        self.pending_plan = self.controller.plan_waypoints(
-            np.array([self.cmd_q, q_target]), self.config.speed_scale
-        )
-
-    def _track(self, standoff_m: float, stop_distance_m: float | None) -> None:
-        """Track the grasp point with the tool point ``standoff_m`` back along the gripper's
-        axis. The controller tracks the flange origin and holds the flange's current
-        orientation, so the offset from the object centre is fixed in base axes."""
-        z = np.asarray(self.arm.fk(self.cmd_q))[:3, 2]
-        above = np.array([0.0, 0.0, _GRASP_POINT_ABOVE_CENTER_M])
-        self.offset = above - (self.tcp_from_flange_m + standoff_m) * z
-        self.controller.track(self.offset, stop_distance_m)
-
-    def _pregrasp_q(self, center: F64) -> tuple[F64 | None, float]:
-        """Joints of the pre-grasp pose for an object centred at ``center``, and how far the
-        pre-grasp point lies beyond the reach limit [m]."""
-        g, c = self.geometry, self.config
-        grasp_point = center + np.array([0.0, 0.0, _GRASP_POINT_ABOVE_CENTER_M])
-        approach_dir = tool_pose(grasp_point, 0.0, c.approach_tilt_rad)[:3, 2]
-        point, beyond = g._within_reach(grasp_point - c.pregrasp_offset_m * approach_dir)
-        if beyond > c.reach_tolerance_m:
-            return None, beyond
-        q = g._ik(point, self.cmd_q)
-        if q is None:
-            q = g._ik(point, np.array(c.ik_seed_q))
-        return q, beyond
-
-    def _human(self, obs: Observation) -> Human | None:
-        """The person as perceived (stamped with the capture time, so the controller's speed and
-        separation monitoring sees the observation's age), every capsule with its kind: the
-        offering hand and forearm (which the gripper may approach slowly in the hand-over),
-        the body (torso, head: 1.6 m/s standard speed) and the other limbs (2.0 m/s)."""
-        from lissom.controller import Human
-
-        seen = obs.perceived
-        if seen is None:
-            return None
-        p = seen.person
-        shoulder = p.a[p.index("right_upper_arm")] if "right_upper_arm" in p.names else seen.head
-        # The kinds change once or twice a run: remembered per offering pattern.
-        key = p.offering.tobytes()
-        rows = self._capsule_rows.get(key)
-        if rows is None:
-            # The whole offering arm takes part in the hand-over: its upper arm too.
-            offering_arm = p.offering.any()
-            rows = [
-                (
-                    i,
-                    float(p.radius_m[i]),
-                    "offering"
-                    if p.offering[i] or (offering_arm and name in _OFFERING_ARM)
-                    else _CAPSULE_KINDS.get(name, "limb"),
-                )
-                for i, name in enumerate(p.names)
-            ]
-            self._capsule_rows[key] = rows
-        a, b = p.a, p.b
-        capsules = [(a[i], b[i], r, kind) for i, r, kind in rows]
-        return Human(t_s=seen.t_s, head=seen.head, gaze=seen.gaze, shoulder=shoulder, capsules=capsules)
-
-    def step(self, obs: Observation) -> Command:
-        from lissom.controller import Observation as ControllerObservation
-
-        c = self.config
-        t = obs.t_s
-        events: list[tuple[str, str]] = []
-        # Where the object is: the controller's filtered estimate once it tracks (outliers
-        # rejected), the newest measurement before that. Checked once per new measurement.
-        center = None
-        if obs.measurements:
-            center = obs.measurements[-1].position if self.last_target is None else self.last_target
-
-        if self.phase == "waiting" and center is not None:
-            events.append(("target_acquired", f"object seen at {np.round(center, 3).tolist()}"))
-            self.phase = "reach_pending"
-        if self.phase in ("reach_pending", "approach") and center is not None:
-            q_target, beyond = self._pregrasp_q(center)
-            if q_target is None:
-                if self.unreachable_since_s is None:
-                    self.unreachable_since_s = t
-                if not self.unreachable_reported:
-                    self.unreachable_reported = True
-                    events.append(("unreachable", f"pre-grasp point {beyond:.3f} m beyond reach"))
-                if t - self.unreachable_since_s >= c.unreachable_timeout_s:
-                    events.append(("abort", f"object out of reach for {c.unreachable_timeout_s:g} s"))
-                    if self.phase == "approach":
-                        self.phase, self.after_brake = "braking", "aborting"
-                    else:
-                        self.phase = "aborting"
-                        self._plan_to(self.q_home)
-            else:
-                self.unreachable_since_s = None
-                if self.unreachable_reported:
-                    self.unreachable_reported = False
-                    events.append(("reachable", "object back within reach"))
-                if self.phase == "reach_pending":
-                    self.phase = "reach"
-                    self._plan_to(q_target)
-                    events.append(("primitive", "reach (joint plan to the pre-grasp pose)"))
-        if self.phase == "hold":
-            if obs.released:
-                # A joint plan starts at rest, and the arm is following the hand. The object
-                # is no longer a target (it is in the gripper): vision stops feeding it, the
-                # controller suspends with the target lost and brakes; then the plan home.
-                self.phase, self.after_brake = "braking", "retreat"
-                events.append(("primitive", "hold -> retreat"))
-            elif not obs.grasped and t - self.gripper_closed_s > 0.1:
-                self.gripper_closed = False
-                self.phase = "approach"
-                self._track(c.pregrasp_offset_m, c.pregrasp_tolerance_m)
-                events.append(("gripper_open", "grasp missed"))
-
-        plan, self.pending_plan = self.pending_plan, None
-        offset_used = self.offset
-        cmd = self.controller.step(
-            ControllerObservation(
-                t_s=t,
-                q=obs.q,
-                qd=obs.qd,
-                tau_ext=obs.tau_ext,
-                vision=[] if self.phase == "braking" else [(m.t_s, m.position) for m in obs.measurements],
-                human=self._human(obs),
-                new_plan=plan,
-                plan_t1_s=None if plan is None else t,
-            )
-        )
-        events += self._translate_events(t, cmd)
-        if cmd.status.startswith("fault_"):
-            # A latched fault is a safe stop, held: the controller brakes at its full limits
-            # and stays stopped. Nothing here resets it (on a robot a person would look first);
-            # the run ends as a fault.
-            self.phase = "faulted"
-        elif cmd.replan_requested and cmd.state in ("stopped", "replanning"):
-            # After a stop whose cause cleared, or MaxLoop: the controller asks for a new task.
-            # The arm is at rest; give it the current phase's task again.
-            self.controller.reset()
-            self.cmd_q = np.asarray(cmd.q, dtype=float)
-            events.append(("resume", f"new task after {cmd.status}"))
-            if self.phase == "approach":
-                self._track(c.pregrasp_offset_m, c.pregrasp_tolerance_m)
-            elif self.phase in ("grasp", "hold"):
-                self._track(0.0, None)
-            elif self.phase == "reach":
-                self.phase = "reach_pending"
-            elif self.phase in ("retreat", "aborting", "braking"):
-                self.phase = "aborting" if self.phase == "aborting" else "retreat"
-                self._plan_to(self.q_home)
-
-        if self.phase in ("braking", "retreat", "aborting"):
-            # The suspension that brakes for the plan home, and its end when the plan takes
-            # over, are the adapter's doing, not events of the hand-over.
-            events = [e for e in events if e[0] not in ("suspend", "resume")]
-        if self.phase == "braking":
-            # The planner starts from rest (the brake ends exactly there); the straight line
-            # from nearly at rest.
-            if self.controller.has_planner:
-                at_rest = max(float(np.max(np.abs(cmd.qd))), float(np.max(np.abs(cmd.qdd)))) < 1e-6
-            else:
-                at_rest = float(np.max(np.abs(cmd.qd))) < 1e-3
-            if cmd.state in ("suspended", "idle", "done") and at_rest:
-                self.phase = self.after_brake
-                self.cmd_q = np.asarray(cmd.q, dtype=float)
-                self._plan_to(self.q_home)
-        # Before the transitions below: the cycle that loads the grasp primitive still reports
-        # the approach's target.
-        if self.phase == "grasp" and cmd.target is not None:
-            flange = np.asarray(self.arm.fk(cmd.q))[:3, 3]
-            if norm(np.asarray(cmd.target) - flange) < _GRASP_CLOSE_M:
-                self.phase = "hold"
-                self.gripper_closed = True
-                self.gripper_closed_s = t
-                self._track(0.0, None)
-                events.append(("gripper_close", "tool at the grasp point"))
-                events.append(("primitive", "grasp -> hold"))
-        finished = cmd.state == "done"
-        if finished and plan is None:
-            if self.phase == "reach":
-                self.phase = "approach"
-                self._track(c.pregrasp_offset_m, c.pregrasp_tolerance_m)
-                events.append(("primitive", "reach -> approach"))
-            elif self.phase == "approach":
-                self.phase = "grasp"
-                # No stop condition: the controller's also asks for the target's speed, which
-                # the noisy estimate rarely grants; the adapter closes on distance (below).
-                self._track(0.0, None)
-                events.append(("primitive", "approach -> grasp"))
-            elif self.phase == "retreat":
-                self.phase = "done"
-                events.append(("done", "back home with the object"))
-            elif self.phase == "aborting":
-                self.phase = "aborted"
-
-        events += self.plan_events
-        self.plan_events.clear()
-        # The target's estimate of this cycle (the offset of the primitive that produced it).
-        target = None if cmd.target is None else np.asarray(cmd.target, dtype=float) - offset_used
-        self.last_target = target if self.phase in ("approach", "grasp", "hold") else None
-        q = np.asarray(cmd.q, dtype=float)
-        qdd = np.asarray(cmd.qdd, dtype=float)
-        jerk = (qdd - self.cmd_qdd) / self.cycle_s
-        self.cmd_q, self.cmd_qdd = q, qdd
-        # The controller is "done" after each of its tasks; the hand-over only after the retreat.
-        state = {"done": "done", "aborted": "aborted", "aborting": "aborted", "faulted": "fault"}.get(
-            "aborting" if self.phase == "braking" and self.after_brake == "aborting" else self.phase,
-            "executing" if cmd.state == "done" else cmd.state,
-        )
-        return Command(
-            q=q,
-            qd=np.asarray(cmd.qd, dtype=float),
-            qdd=qdd,
-            jerk=jerk,
-            gripper_closed=self.gripper_closed,
-            state=state,
-            mode=cmd.mode or "hold",
-            primitive=self.phase,
-            target_estimate=target,
-            events=events,
-        )
-
-    def _translate_events(self, t_s: float, cmd: ControllerCommand) -> list[tuple[str, str]]:
-        """The controller's new log entries as the simulator's events."""
-        # The log is a ring buffer; entries are stamped with the cycle's time, so this cycle's
-        # are those after the previous cycle's. Most cycles log nothing: the newest entry tells,
-        # without copying the whole log out.
-        status = cmd.status
-        last = cmd.last_event
-        if last is None or last[0] <= self.last_step_t_s:
-            self.last_step_t_s = t_s
-            return []
-        new = [e for e in self.controller.events() if e[0] > self.last_step_t_s]
-        self.last_step_t_s = t_s
-        out = []
-        for _t, kind, detail in new:
-            if kind == "suspended":
-                out.append(("suspend", _SUSPEND_CAUSES.get(detail, f"cause {detail}")))
-            elif kind == "resumed":
-                out.append(("resume", "controller resumed"))
-            elif kind == "stop_began":
-                predicted = status == "stop_collision_predicted"
-                cause = "collision predicted" if predicted else "collision detected"
-                out.append(("stop", f"{cause} ({status})"))
-            elif kind == "fault":
-                out.append(("fault", f"controller fault {detail} ({status})"))
-            elif kind in ("replan_requested", "torque_over_threshold"):
-                out.append((kind, str(detail)))
-        return out
-
-
-# The person's capsules that move with the body (ISO 13855's 1.6 m/s); the others are limbs.
-_CAPSULE_KINDS = {"torso": "body", "head": "body"}
-# The capsules of the arm that holds the object (the simulator flags its hand and forearm).
-_OFFERING_ARM = ("right_upper_arm", "right_forearm", "right_hand")
-# The detail codes of the controller's "suspended" events (lissom_controller::SuspendCause).
-_SUSPEND_CAUSES = {
-    1: "target lost by vision",
-    2: "target out of reach",
-    3: "person not looking",
-    4: "cost over threshold",
-}
-# The grasp point is this far above the object's centre (lissom.sim.run.GRASP_POINT_ABOVE_CENTER_M;
-# not imported: run imports this module).
-_GRASP_POINT_ABOVE_CENTER_M = 0.02
-# The gripper closes with the flange this close to where the controller wants it over the grasp
-# point [m]: the controller's tracking error in the sway scenarios is 1-3 cm, and the
-# simulator's grasp takes a tool point within 2 cm of the grasp point.
-_GRASP_CLOSE_M = 0.012
-
-
-def make_driver(
-    kind: str, arm: Arm, *, cycle_s: float, tcp_from_flange_m: float
-) -> ReactiveDriver | ControllerDriver:
+def make_driver(kind: str, arm: Arm, *, cycle_s: float, tcp_from_flange_m: float) -> Driver:
     """``"reactive"`` (built-in, Kalman + target velocity), ``"raw_vision"`` (no Kalman filter),
     ``"servo"`` (target as if at rest every cycle), ``"lissom"`` or ``"controller"``
     (``lissom.Controller``)."""
@@ -1161,6 +745,8 @@ def make_driver(
             arm, cycle_s=cycle_s, tcp_from_flange_m=tcp_from_flange_m, target_motion="at_rest", name="servo"
         )
     if kind in ("lissom", "controller"):
+        from lissom.sim.task import ControllerDriver
+
         return ControllerDriver(arm, cycle_s=cycle_s, tcp_from_flange_m=tcp_from_flange_m)
     raise ValueError(
         f"driver must be 'reactive', 'raw_vision', 'servo', 'lissom' or 'controller', got {kind!r}"

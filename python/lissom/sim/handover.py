@@ -38,7 +38,7 @@ def main_driver_name(requested: str = "auto") -> str:
     if requested != "auto":
         return requested
     import lissom
-    from lissom.sim.drivers import ControllerDriver
+    from lissom.sim.task import ControllerDriver
 
     auto = hasattr(lissom, "Controller") and ControllerDriver.available() and ControllerDriver.auto_default
     return "lissom" if auto else "reactive"

@@ -27,7 +27,7 @@ import numpy as np
 import numpy.typing as npt
 
 from lissom.sim.metrics import limit_ratios
-from lissom.sim.run import GRASP_POINT_ABOVE_CENTER_M, RunResult
+from lissom.sim.run import RunResult
 
 __all__ = [
     "ABORT_LOOKBACK_S",
@@ -83,22 +83,28 @@ def reachable_mask(t_s: npt.NDArray[np.float64], object_center_in_base: npt.NDAr
     """Whether the object's grasp point can be reached at each time: the pre-grasp point lies
     within the arm's reach (wrist centre at most ``reach_fraction`` of full stretch from the
     shoulder, plus ``reach_tolerance_m``) and the pose IK converges there from the home pose or
-    the forward seed. This is the geometry of :class:`lissom.sim.drivers.ReactiveDriver`, with
+    the forward seed. This is the geometry every driver uses (:class:`lissom.sim.grasp.GraspGeometry`), with
     no timers: it says where the object is, not what any driver decided."""
     from lissom import robot
-    from lissom.sim.drivers import ReactiveDriver, tool_pose
+    from lissom.sim.drivers import DriverConfig
+    from lissom.sim.grasp import GraspGeometry
     from lissom.sim.run import ARM_IN_BASE
     from lissom.sim.scene import TCP_FROM_FLANGE_M
 
-    geometry = ReactiveDriver(robot.lwr4(), cycle_s=0.01, tcp_from_flange_m=TCP_FROM_FLANGE_M)
-    c = geometry.config
+    c = DriverConfig()
+    geometry = GraspGeometry(
+        robot.lwr4(),
+        tcp_from_flange_m=TCP_FROM_FLANGE_M,
+        approach_tilt_rad=c.approach_tilt_rad,
+        pregrasp_offset_m=c.pregrasp_offset_m,
+        reach_fraction=c.reach_fraction,
+        ik_seed_q=c.ik_seed_q,
+    )
     out = np.zeros(len(t_s), dtype=bool)
-    seeds = (np.asarray(geometry.q_home), np.asarray(c.ik_seed_q))
+    home = np.array(c.home_q)
     for k, center in enumerate(object_center_in_base):
-        grasp = center - ARM_IN_BASE + np.array([0.0, 0.0, GRASP_POINT_ABOVE_CENTER_M])
-        approach = tool_pose(grasp, 0.0, c.approach_tilt_rad)[:3, 2]
-        point, beyond = geometry._within_reach(grasp - c.pregrasp_offset_m * approach)
-        out[k] = beyond <= c.reach_tolerance_m and any(geometry._ik(point, s) is not None for s in seeds)
+        point, beyond = geometry.pregrasp_point(center - ARM_IN_BASE)
+        out[k] = beyond <= c.reach_tolerance_m and geometry.ik_either(point, home) is not None
     return out
 
 

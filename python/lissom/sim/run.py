@@ -44,6 +44,7 @@ from lissom.sim.drivers import (
     make_driver,
 )
 from lissom.sim.geometry import RobotCapsules, capsule_distances, norm
+from lissom.sim.grasp import GRASP_POINT_ABOVE_CENTER_M
 from lissom.sim.person import Person, PersonTrack
 from lissom.sim.scenario import Scenario
 from lissom.sim.scene import ARM_MOUNT_HEIGHT_M, TCP_FROM_FLANGE_M, Scene
@@ -54,8 +55,6 @@ F64 = npt.NDArray[np.float64]
 
 GRASP_TOLERANCE_M = 0.02
 GRASP_LOST_M = 0.06
-# The object's grasp point, above its centre (between the fingers when grasped from the side).
-GRASP_POINT_ABOVE_CENTER_M = 0.02
 # After the driver reports done or aborted, keep simulating this long (the log shows it settle).
 SETTLE_S = 0.5
 # The person is computed at least this many control cycles ahead at a time (see PersonTrack).
@@ -189,6 +188,10 @@ def simulate(
         "state": [],
         "mode": [],
         "primitive": [],
+        "frame": [],
+        "speed_factor": np.ones(n_cycles),
+        "cost": np.zeros(n_cycles),
+        "separation_slack_m": np.full(n_cycles, np.inf),
         "q_cmd": np.zeros((n_cycles, dofs)),
         "qd_cmd": np.zeros((n_cycles, dofs)),
         "qdd_cmd": np.zeros((n_cycles, dofs)),
@@ -211,12 +214,14 @@ def simulate(
     }
     # The log's columns as locals: one store per column and cycle, no dictionary lookups.
     log_t, log_grasped, log_contact = log["t_s"], log["grasped"], log["contact"]
-    log_state, log_mode, log_primitive, log_events = (
+    log_state, log_mode, log_primitive, log_frame, log_events = (
         log["state"],
         log["mode"],
         log["primitive"],
+        log["frame"],
         log["events"],
     )
+    log_speed, log_cost, log_slack = log["speed_factor"], log["cost"], log["separation_slack_m"]
     log_q_cmd, log_qd_cmd, log_qdd_cmd, log_jerk_cmd = (
         log["q_cmd"],
         log["qd_cmd"],
@@ -449,6 +454,10 @@ def simulate(
         log_state.append(cmd.state)
         log_mode.append(cmd.mode)
         log_primitive.append(cmd.primitive)
+        log_frame.append(cmd.frame)
+        log_speed[k] = cmd.speed_factor
+        log_cost[k] = cmd.cost
+        log_slack[k] = cmd.separation_slack_m
         log_q_cmd[k] = q_new
         log_qd_cmd[k] = qd_new
         log_qdd_cmd[k] = qdd_new
