@@ -1,9 +1,10 @@
 """Hand-over scenarios: TOML files with a default for every key and strict validation.
 
-A scenario file has three tables, ``[run]``, ``[vision]`` and ``[human]``; every key is optional
-and documented in ``docs/scenarios.md``. Unknown tables or keys, values of the wrong type and
-impossible values raise :class:`ScenarioError` (a :class:`lissom.InvalidInputError`, so also a
-``ValueError``) whose message starts with the dotted key, e.g. ``vision.rate_hz``.
+A scenario file has the tables ``[run]``, ``[vision]``, ``[human]`` and, for a camera on a
+pan-tilt head, ``[head]``; every key is optional and documented in ``docs/scenarios.md``.
+Unknown tables or keys, values of the wrong type and impossible values raise
+:class:`ScenarioError` (a :class:`lissom.InvalidInputError`, so also a ``ValueError``) whose
+message starts with the dotted key, e.g. ``vision.rate_hz``.
 
 Positions are in metres in the robot base frame: on the floor under the arm's pedestal, x
 forward, z up (see :mod:`lissom.sim.scene`).
@@ -20,9 +21,12 @@ from pathlib import Path
 from typing import Any
 
 from lissom import InvalidInputError
+from lissom.frames import FRAME_HISTORY_LEN
 
 __all__ = [
     "HAND_MOTIONS",
+    "HEAD_MOTIONS",
+    "HeadConfig",
     "HumanConfig",
     "RunConfig",
     "Scenario",
@@ -38,6 +42,10 @@ __all__ = [
 ]
 
 HAND_MOTIONS = ("still", "sway", "reach", "random")
+HEAD_MOTIONS = ("none", "follow", "sinusoid")
+# The arm keeps this many head readings per joint (the frame graph's history); a measurement
+# must be younger than the oldest of them when it is converted.
+HEAD_READINGS_KEPT = FRAME_HISTORY_LEN
 
 
 class ScenarioError(InvalidInputError):
@@ -92,6 +100,27 @@ class HumanConfig:
 
 
 @dataclass(frozen=True)
+class HeadConfig:
+    """``[head]``: the pan-tilt head the camera sits on. ``motion = "none"`` (the default) is no
+    head: the camera is fixed at ``vision.camera_position`` and measures in the base frame."""
+
+    motion: str = "none"
+    latency_s: float = 0.01
+    max_speed_rad_s: float = 2.0
+    follow_gain_per_s: float = 8.0
+    pan_amplitude_rad: float = 0.3
+    pan_period_s: float = 4.0
+    tilt_amplitude_rad: float = 0.0
+    tilt_period_s: float = 4.0
+    pan_bias_rad: float = 0.0
+    reading_stamp_error_s: float = 0.0
+
+    @property
+    def enabled(self) -> bool:
+        return self.motion != "none"
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A whole scenario. ``name`` is the file's stem (``"default"`` for the built-in one)."""
 
@@ -99,6 +128,7 @@ class Scenario:
     run: RunConfig = field(default_factory=RunConfig)
     vision: VisionConfig = field(default_factory=VisionConfig)
     human: HumanConfig = field(default_factory=HumanConfig)
+    head: HeadConfig = field(default_factory=HeadConfig)
 
     def with_overrides(self, *, seed: int | None = None, duration_s: float | None = None) -> Scenario:
         """A copy with ``run.seed`` and/or ``run.duration_s`` replaced (validated)."""
@@ -110,7 +140,7 @@ class Scenario:
             run = _replace(
                 run, duration_s=_check_float("run.duration_s", duration_s, 0.0, 3600.0, lo_open=True)
             )
-        return Scenario(name=self.name, run=run, vision=self.vision, human=self.human)
+        return Scenario(name=self.name, run=run, vision=self.vision, human=self.human, head=self.head)
 
 
 def _replace(obj: Any, **changes: Any) -> Any:
@@ -191,7 +221,7 @@ def _parse_table(section: str, table: object, checks: dict[str, Any], defaults: 
 
 def parse_scenario(data: dict[str, Any], *, name: str = "default") -> Scenario:
     """Validate a decoded TOML document and fill in the defaults."""
-    known_sections = ("run", "vision", "human")
+    known_sections = ("run", "vision", "human", "head")
     for section in data:
         if section not in known_sections:
             raise ScenarioError(section, f"unknown table (known: {', '.join(known_sections)})")
@@ -267,9 +297,66 @@ def parse_scenario(data: dict[str, Any], *, name: str = "default") -> Scenario:
             "the hand must be at least 0.35 m from the robot's axis (the person would stand inside "
             f"the pedestal), got {list(human['hand_start'])}",
         )
+    head = _parse_head(data.get("head", {}), run=run, vision=vision)
     return Scenario(
-        name=name, run=RunConfig(**run), vision=VisionConfig(**vision), human=HumanConfig(**human)
+        name=name,
+        run=RunConfig(**run),
+        vision=VisionConfig(**vision),
+        human=HumanConfig(**human),
+        head=HeadConfig(**head),
     )
+
+
+def _parse_head(table: object, *, run: dict[str, Any], vision: dict[str, Any]) -> dict[str, Any]:
+    def check_motion(key: str, value: object) -> str:
+        if not isinstance(value, str) or value not in HEAD_MOTIONS:
+            raise ScenarioError(key, f"must be one of {', '.join(map(repr, HEAD_MOTIONS))}, got {value!r}")
+        return value
+
+    head = _parse_table(
+        "head",
+        table,
+        {
+            "motion": check_motion,
+            "latency_s": lambda k, v: _check_float(k, v, 0.0, 2.0),
+            "max_speed_rad_s": lambda k, v: _check_float(k, v, 0.0, 10.0, lo_open=True),
+            "follow_gain_per_s": lambda k, v: _check_float(k, v, 0.0, 1000.0, lo_open=True),
+            "pan_amplitude_rad": lambda k, v: _check_float(k, v, 0.0, math.pi),
+            "pan_period_s": lambda k, v: _check_float(k, v, 0.0, 3600.0, lo_open=True),
+            "tilt_amplitude_rad": lambda k, v: _check_float(k, v, 0.0, 0.5 * math.pi),
+            "tilt_period_s": lambda k, v: _check_float(k, v, 0.0, 3600.0, lo_open=True),
+            "pan_bias_rad": lambda k, v: _check_float(k, v, -math.pi, math.pi),
+            "reading_stamp_error_s": lambda k, v: _check_float(k, v, -1.0, 1.0),
+        },
+        HeadConfig(),
+    )
+    if head["motion"] == "none":
+        # A head key without a head would be silently ignored: say so instead.
+        for key in table if isinstance(table, dict) else ():
+            if key != "motion":
+                raise ScenarioError(f"head.{key}", 'has no effect without a head (head.motion = "none")')
+        return head
+    if head["motion"] == "sinusoid":
+        for joint in ("pan", "tilt"):
+            amplitude, period = head[f"{joint}_amplitude_rad"], head[f"{joint}_period_s"]
+            peak_rad_s = amplitude * 2.0 * math.pi / period
+            if peak_rad_s > head["max_speed_rad_s"]:
+                raise ScenarioError(
+                    f"head.{joint}_amplitude_rad",
+                    f"peak speed {peak_rad_s:.4g} rad/s (amplitude {amplitude} rad, period {period} s) "
+                    f"exceeds head.max_speed_rad_s ({head['max_speed_rad_s']})",
+                )
+    # The reading a measurement needs must still be among the kept ones when it is converted.
+    span_s = vision["latency_s"] - head["latency_s"] + head["reading_stamp_error_s"]
+    kept_s = (HEAD_READINGS_KEPT - 2) * run["control_cycle_s"]
+    if span_s > kept_s + 1e-12:
+        raise ScenarioError(
+            "head.latency_s",
+            f"vision.latency_s - head.latency_s + head.reading_stamp_error_s must be at most "
+            f"{HEAD_READINGS_KEPT - 2} control cycles ({kept_s:g} s: the arm keeps the last "
+            f"{HEAD_READINGS_KEPT} head readings), got {span_s:g} s",
+        )
+    return head
 
 
 def read_toml(
@@ -300,9 +387,16 @@ def scenario_tables(scenario: Scenario) -> dict[str, dict[str, Any]]:
     def plain(value: Any) -> Any:
         return [plain(v) for v in value] if isinstance(value, tuple | list) else value
 
+    tables: list[tuple[str, Any]] = [
+        ("run", scenario.run),
+        ("vision", scenario.vision),
+        ("human", scenario.human),
+    ]
+    # No [head] table without a head: the files of head-less scenarios stay as they were.
+    if scenario.head.enabled:
+        tables.append(("head", scenario.head))
     return {
-        section: {f.name: plain(getattr(table, f.name)) for f in fields(table)}
-        for section, table in (("run", scenario.run), ("vision", scenario.vision), ("human", scenario.human))
+        section: {f.name: plain(getattr(table, f.name)) for f in fields(table)} for section, table in tables
     }
 
 
