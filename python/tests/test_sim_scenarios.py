@@ -13,7 +13,15 @@ from lissom.sim.outcome import LIMIT_TOLERANCE  # noqa: E402
 from lissom.sim.run import simulate  # noqa: E402
 from lissom.sim.scenario import shipped_scenario, shipped_scenarios  # noqa: E402
 
-HANDED_OVER = ["nominal", "distracted", "dropouts_outliers", "fast_hand", "intrusion", "slow_cycle"]
+HANDED_OVER = [
+    "nominal",
+    "distracted",
+    "dropouts_outliers",
+    "fast_hand",
+    "intrusion",
+    "slow_cycle",
+    "head_follow",
+]
 
 _cache: dict[str, dict] = {}
 

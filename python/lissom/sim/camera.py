@@ -6,6 +6,10 @@ capture time. Nothing is delivered for captures inside a dropout window or while
 sight is occluded (by the person's other arm or the robot's links); an outlier (a Poisson
 process at ``outliers_per_s``) replaces a measurement by one ``outlier_magnitude_m`` away in a
 random direction, as a stereo mismatch does.
+
+A fixed camera (no head) measures in the robot base frame. A camera on a pan-tilt head
+(:mod:`lissom.sim.perception`) is placed before each capture with :meth:`StereoCamera.place`
+and measures in its own (camera) frame; the occlusion check uses the placed position.
 """
 
 from __future__ import annotations
@@ -27,7 +31,8 @@ F64 = npt.NDArray[np.float64]
 
 @dataclass(frozen=True)
 class Measurement:
-    """One delivered measurement: capture time and measured position (robot base frame)."""
+    """One delivered measurement: capture time and measured position (robot base frame for a
+    fixed camera, camera frame for one on a head)."""
 
     t_s: float
     position: F64
@@ -51,12 +56,23 @@ class StereoCamera:
     def __init__(self, config: VisionConfig, seed: int) -> None:
         self.config = config
         self.position = np.array(config.camera_position, dtype=float)
+        # Set by place() (a camera on a head): captures are then measured in the camera frame.
+        self.camera_from_base: F64 | None = None
         self.period_s = 1.0 / config.rate_hz
         self.next_capture_s = 0.0
         self._rng = np.random.default_rng(seed + 7919)
         self._queue: deque[tuple[float, Measurement]] = deque()
         self.captures: list[Capture] = []
         self.delivered: list[Measurement] = []
+
+    def place(self, base_from_camera: F64) -> None:
+        """Put the camera at ``base_from_camera`` (4x4) for the next captures."""
+        self.position = base_from_camera[:3, 3].copy()
+        rotation_t = base_from_camera[:3, :3].T
+        camera_from_base = np.eye(4)
+        camera_from_base[:3, :3] = rotation_t
+        camera_from_base[:3, 3] = -rotation_t @ self.position
+        self.camera_from_base = camera_from_base
 
     def due(self, t_s: float) -> bool:
         return t_s + 1e-9 >= self.next_capture_s
@@ -93,10 +109,16 @@ class StereoCamera:
         if c.occlusion and self.occluded(truth, occluders):
             self.captures.append(Capture(t_s, "occluded", truth.copy()))
             return
+        # The fixed camera measures the truth as is (bit for bit what it always did).
+        seen = (
+            truth
+            if self.camera_from_base is None
+            else self.camera_from_base[:3, :3] @ truth + self.camera_from_base[:3, 3]
+        )
         noisy = (
-            truth + self._rng.normal(0.0, c.position_noise_m, size=3)
+            seen + self._rng.normal(0.0, c.position_noise_m, size=3)
             if c.position_noise_m > 0
-            else truth.copy()
+            else seen.copy()
         )
         outlier = c.outliers_per_s > 0.0 and self._rng.random() < 1.0 - math.exp(
             -c.outliers_per_s * self.period_s
@@ -104,7 +126,7 @@ class StereoCamera:
         if outlier:
             direction = self._rng.normal(size=3)
             direction /= norm(direction)
-            noisy = truth + c.outlier_magnitude_m * direction
+            noisy = seen + c.outlier_magnitude_m * direction
         self.captures.append(Capture(t_s, "outlier" if outlier else "measured", truth.copy()))
         self._queue.append((t_s + c.latency_s, Measurement(t_s, noisy, outlier)))
 

@@ -16,7 +16,10 @@ this changes what is simulated: the events and metrics of every shipped scenario
 the cycle-by-cycle loop this replaced.
 
 Frames: the log and the metrics are in the ``base`` frame (the scenario's robot base frame on
-the floor); the driver sees the ``arm`` frame (see :mod:`lissom.sim.scene`).
+the floor); the driver sees the ``arm`` frame (see :mod:`lissom.sim.scene`). With a pan-tilt
+head the camera measures in its own frame, and the measurements reach the drivers through the
+robot computer's camera chain (:class:`lissom.sim.perception.HeadCameraChain`), which composes
+``arm_from_camera`` from the head's delayed joint readings (:func:`_vision_in_arm`).
 """
 
 from __future__ import annotations
@@ -33,7 +36,7 @@ import numpy.typing as npt
 
 from lissom import robot
 from lissom.sim import person as P
-from lissom.sim.camera import StereoCamera
+from lissom.sim.camera import Measurement, StereoCamera
 from lissom.sim.drivers import (
     Command,
     Driver,
@@ -44,6 +47,7 @@ from lissom.sim.drivers import (
     make_driver,
 )
 from lissom.sim.geometry import RobotCapsules, capsule_distances, norm
+from lissom.sim.perception import HeadCameraChain, PanTiltHead
 from lissom.sim.person import Person, PersonTrack
 from lissom.sim.scenario import Scenario
 from lissom.sim.scene import ARM_MOUNT_HEIGHT_M, TCP_FROM_FLANGE_M, Scene
@@ -97,10 +101,39 @@ class RunResult:
     limits: dict[str, F64]
     video: VideoFrames | None
     scene: Scene
+    # With a pan-tilt head: the simulated head (its true angles) and the arm's camera chain.
+    camera_head: PanTiltHead | None = None
+    camera_chain: HeadCameraChain | None = None
 
 
 def _to_arm(p: F64) -> F64:
     return p - ARM_IN_BASE
+
+
+def _vision_in_arm(
+    delivered: list[Measurement], chain: HeadCameraChain | None
+) -> tuple[tuple[VisionMeasurement, ...], F64 | None]:
+    """The measurements the drivers get (arm frame) and the newest of them in the base frame
+    (for the log), from what the camera delivered: the one place camera frames are resolved."""
+    if chain is None:
+        if not delivered:
+            return (), None
+        return tuple(VisionMeasurement(m.t_s, _to_arm(m.position)) for m in delivered), delivered[-1].position
+    in_arm = chain.to_arm(delivered)
+    return in_arm, (in_arm[-1].position + ARM_IN_BASE if in_arm else None)
+
+
+def _make_head(scenario: Scenario, object_start_m: F64) -> tuple[PanTiltHead | None, HeadCameraChain | None]:
+    """The scenario's pan-tilt head and the arm's camera chain for it (None, None: no head)."""
+    if not scenario.head.enabled:
+        return None, None
+    head_base_m = np.array(scenario.vision.camera_position, dtype=float)
+    head = PanTiltHead(
+        scenario.head, head_base_m=head_base_m, aim_at_m=object_start_m, cycle_s=scenario.run.control_cycle_s
+    )
+    arm_from_base = np.eye(4)
+    arm_from_base[:3, 3] = -ARM_IN_BASE
+    return head, HeadCameraChain(head_base_m=head_base_m, arm_from_base=arm_from_base)
 
 
 def _window_edges(windows: tuple[tuple[float, float], ...], kind: str) -> list[tuple[float, str, str]]:
@@ -139,6 +172,9 @@ def simulate(
     camera = StereoCamera(scenario.vision, run.seed)
     scene = Scene(scenario, person.state(0.0))
     model, data = scene.model, scene.data
+    camera_head, camera_chain = _make_head(
+        scenario, person.state(0.0).hand + np.array([0.0, 0.0, P.OBJECT_ABOVE_HAND_M])
+    )
     # The timed part starts here: what follows replaces work the loop did per cycle.
     wall_start = time.perf_counter()
     cpu_start = time.thread_time()
@@ -274,7 +310,6 @@ def simulate(
     last_measurement: F64 | None = None
     tmp_quat = np.zeros(4)
     grasp_point_offset = np.array([0.0, 0.0, GRASP_POINT_ABOVE_CENTER_M])
-    no_measurements: tuple[VisionMeasurement, ...] = ()
     progress_every = max(1, n_cycles // 100)
     row_events: list[str] = []
 
@@ -336,6 +371,11 @@ def simulate(
             )
         while person_queue and person_queue[0][0] <= t + 1e-9:
             perceived = person_queue.pop(0)[1]
+        if camera_head is not None and camera_chain is not None:
+            # The head reads its joints (for the arm, later), then turns over the cycle.
+            for reading in camera_head.step(t, target_m=center):
+                camera_chain.add_reading(reading)
+            scene.set_head(*camera_head.angles_at(t))
         if camera.due(t):
             a0, a1, _ = robot_caps.at(qpos)
             occluder_a[:n_person_occluders] = track.a[k, occluding_rows]
@@ -344,10 +384,12 @@ def simulate(
             np.add(a1[:n_robot_occluders], ARM_IN_BASE, out=occluder_b[n_person_occluders:])
             occluders = (occluder_a, occluder_b, occluder_r)
             while camera.due(t):
+                if camera_head is not None:
+                    camera.place(camera_head.base_from_camera(camera.next_capture_s))
                 camera.capture(camera.next_capture_s, center, occluders)
-        delivered = camera.deliver(t)
-        if delivered:
-            last_measurement = delivered[-1].position
+        measurements_in_arm, newest_in_base = _vision_in_arm(camera.deliver(t), camera_chain)
+        if newest_in_base is not None:
+            last_measurement = newest_in_base
 
         # ---- the driver ----
         obs = Observation(
@@ -355,11 +397,7 @@ def simulate(
             q=qpos.copy(),
             qd=qvel.copy(),
             tau_ext=qfrc_constraint.copy(),
-            measurements=(
-                tuple(VisionMeasurement(m.t_s, _to_arm(m.position)) for m in delivered)
-                if delivered
-                else no_measurements
-            ),
+            measurements=measurements_in_arm,
             head=head_in_arm[k],
             gaze=track.gaze[k],
             person=PersonCapsules(
@@ -461,8 +499,8 @@ def simulate(
         log_truth[k] = center
         if cmd.target_estimate is not None:
             np.add(cmd.target_estimate, ARM_IN_BASE, out=log_estimate[k])
-        if delivered:
-            log_measurement[k] = delivered[-1].position
+        if newest_in_base is not None:
+            log_measurement[k] = newest_in_base
         log_tcp[k] = tcp
         log_grasped[k] = grasped
         log_contact[k] = contact_in_cycle
@@ -541,6 +579,8 @@ def simulate(
         limits=limits,
         video=video,
         scene=scene,
+        camera_head=camera_head,
+        camera_chain=camera_chain,
     )
 
 

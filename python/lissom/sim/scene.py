@@ -13,6 +13,11 @@ torque-controlled arm like the LWR-IV gives its joint controllers: gravity and C
 compensation, inertia times the commanded acceleration, and the actuators' damping times the
 commanded velocity (so that the servo does not lag behind a moving reference).
 
+With a pan-tilt head (``[head]``), the camera sits on two mocap bodies, ``head_pan`` at
+``vision.camera_position`` and ``head_tilt`` on top of it, posed every cycle from the head's
+angles (:meth:`Scene.set_head`; no joints, so the arm's 7 DoF stay the model's only ones), with
+the camera body ``head_camera`` fixed on the tilt link.
+
 The person and the object are mocap bodies: they move as the scenario says and push the robot
 if it runs into them. Contacts are counted between the robot's and the person's geoms only; the
 object takes part in no contact (the grasp is a grasp check, see :mod:`lissom.sim.run`).
@@ -30,6 +35,7 @@ import numpy.typing as npt
 from lissom import robot
 from lissom.sim import person as P
 from lissom.sim.geometry import norm
+from lissom.sim.perception import CAMERA_AHEAD_OF_TILT_M, TILT_ABOVE_PAN_M
 from lissom.sim.person import PersonState, PersonTrack
 from lissom.sim.scenario import Scenario
 
@@ -163,11 +169,38 @@ def _arm_xml() -> tuple[ET.Element, ET.Element | None, ET.Element]:
     return base, root.find("contact"), actuator
 
 
+def _camera_xml(scenario: Scenario) -> str:
+    """The fixed stereo camera, or the pan-tilt head carrying it."""
+    cam = np.array(scenario.vision.camera_position)
+    if not scenario.head.enabled:
+        return f"""<body name="stereo_camera" pos="{_fmt(cam)}">
+      <geom type="box" size="0.09 0.025 0.025" rgba="0.1 0.1 0.1 1" {_NONE}/>
+    </body>"""
+    dark = 'rgba="0.15 0.15 0.17 1"'
+    # The camera body's axes in the tilt link: x (right) = -y, y (down) = -z, so z (forward) = x.
+    return f"""<body name="head_pan" mocap="true" pos="{_fmt(cam)}">
+      <geom type="cylinder" size="0.04 {TILT_ABOVE_PAN_M / 4:.6g}" pos="0 0 {TILT_ABOVE_PAN_M / 4:.6g}" {dark} {_NONE}/>
+      <geom type="box" size="0.015 0.04 {TILT_ABOVE_PAN_M / 4:.6g}" pos="0 0 {3 * TILT_ABOVE_PAN_M / 4:.6g}" {dark} {_NONE}/>
+    </body>
+    <body name="head_tilt" mocap="true" pos="{_fmt(cam + np.array([0.0, 0.0, TILT_ABOVE_PAN_M]))}">
+      <geom type="capsule" fromto="0 -0.05 0 0 0.05 0" size="0.012" {dark} {_NONE}/>
+      <body name="head_camera" pos="{CAMERA_AHEAD_OF_TILT_M:.6g} 0 0" xyaxes="0 -1 0 0 0 -1">
+        <geom type="box" size="0.09 0.025 0.025" rgba="0.1 0.1 0.1 1" {_NONE}/>
+        <geom type="cylinder" size="0.014 0.008" pos="-0.06 0 0.03" rgba="0.3 0.5 0.9 1" {_NONE}/>
+        <geom type="cylinder" size="0.014 0.008" pos="0.06 0 0.03" rgba="0.3 0.5 0.9 1" {_NONE}/>
+      </body>
+    </body>"""
+
+
+def _video_camera_position(scenario: Scenario) -> F64:
+    # With a head, from further back and to the side, so that the head turning is in the picture.
+    return np.array([2.0, -2.4, 1.9]) if scenario.head.enabled else np.array([1.9, -1.7, 1.7])
+
+
 def build_mjcf(scenario: Scenario, person_state: PersonState) -> str:
     """The whole scene as MJCF text, with the person placed as at ``person_state``."""
     run = scenario.run
     base, contact, actuator = _arm_xml()
-    cam = np.array(scenario.vision.camera_position)
     caps = {c.name: c for c in person_state.capsules}
     person_bodies = []
     for body, cap_name, half in _PERSON_SEGMENTS:
@@ -234,10 +267,8 @@ def build_mjcf(scenario: Scenario, person_state: PersonState) -> str:
     <body name="table" pos="{_fmt(TABLE_IN_BASE_M)}">
       {"".join(f'<geom type="box" size="{_fmt(h)}" pos="{_fmt(c)}" material="wood" {_STATIC}/>' for c, h in _TABLE_BOXES)}
     </body>
-    <body name="stereo_camera" pos="{_fmt(cam)}">
-      <geom type="box" size="0.09 0.025 0.025" rgba="0.1 0.1 0.1 1" {_NONE}/>
-    </body>
-    <camera name="video" mode="targetbody" target="object" pos="{_fmt(np.array([1.9, -1.7, 1.7]))}" fovy="50"/>
+    {_camera_xml(scenario)}
+    <camera name="video" mode="targetbody" target="object" pos="{_fmt(_video_camera_position(scenario))}" fovy="50"/>
     {arm_xml}
     {"".join(person_bodies)}
     <body name="object" mocap="true" pos="{_fmt(obj_center)}">
@@ -294,6 +325,12 @@ class Scene:
         self.object_mocap = mocap("object")
         self.estimate_mocap = mocap("estimate_marker")
         self.measurement_mocap = mocap("measurement_marker")
+        self.has_head = scenario.head.enabled
+        if self.has_head:
+            self.head_base_m = np.array(scenario.vision.camera_position, dtype=float)
+            self.head_pan_mocap = mocap("head_pan")
+            self.head_tilt_mocap = mocap("head_tilt")
+            self.head_camera_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "head_camera")
         arm_root = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "lwr4_base")
         robot_bodies = {b for b in range(m.nbody) if self._descends(b, arm_root)}
         person_bodies = {
@@ -356,6 +393,29 @@ class Scene:
         far = np.array([0.0, 0.0, -1.0])  # under the floor: hidden
         self.data.mocap_pos[self.estimate_mocap] = far if estimate is None else estimate
         self.data.mocap_pos[self.measurement_mocap] = far if measurement is None else measurement
+
+    def set_head(self, pan_rad: float, tilt_rad: float) -> None:
+        """Pose the head's mocap bodies for its angles (MuJoCo's quaternions, not the perception
+        module's matrices: the test of the camera chain compares the two)."""
+        q_pan = np.zeros(4)
+        mujoco.mju_axisAngle2Quat(q_pan, np.array([0.0, 0.0, 1.0]), pan_rad)
+        q_tilt_in_pan = np.zeros(4)
+        mujoco.mju_axisAngle2Quat(q_tilt_in_pan, np.array([0.0, 1.0, 0.0]), tilt_rad)
+        q_tilt = np.zeros(4)
+        mujoco.mju_mulQuat(q_tilt, q_pan, q_tilt_in_pan)
+        tilt_axis = np.zeros(3)
+        mujoco.mju_rotVecQuat(tilt_axis, np.array([0.0, 0.0, TILT_ABOVE_PAN_M]), q_pan)
+        self._mocap_pos[self.head_pan_mocap] = self.head_base_m
+        self._mocap_quat[self.head_pan_mocap] = q_pan
+        self._mocap_pos[self.head_tilt_mocap] = self.head_base_m + tilt_axis
+        self._mocap_quat[self.head_tilt_mocap] = q_tilt
+
+    def head_camera_pose(self) -> F64:
+        """``base_from_camera`` (4x4) of the head's camera body, as of MuJoCo's last kinematics."""
+        out = np.eye(4)
+        out[:3, :3] = np.array(self.data.xmat[self.head_camera_body]).reshape(3, 3)
+        out[:3, 3] = self.data.xpos[self.head_camera_body]
+        return out
 
     def tcp_in_base(self) -> F64:
         return np.array(self.data.site_xpos[self.tcp_site])
