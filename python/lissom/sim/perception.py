@@ -33,7 +33,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from collections.abc import Sequence
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -77,22 +77,19 @@ TILT_FROM_CAMERA = np.array(
 _STAMP_SLACK_S = 1e-9
 
 
-def _pose(rotation: F64, translation: F64) -> F64:
-    out = np.eye(4)
-    out[:3, :3] = rotation
-    out[:3, 3] = translation
-    return out
+# The poses are built in one np.array call each: they are made every control cycle.
 
 
 def base_from_pan(*, head_base_m: F64, pan_rad: float) -> F64:
     c, s = math.cos(pan_rad), math.sin(pan_rad)
-    return _pose(np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]), head_base_m)
+    x, y, z = head_base_m
+    return np.array([[c, -s, 0.0, x], [s, c, 0.0, y], [0.0, 0.0, 1.0, z], [0.0, 0.0, 0.0, 1.0]])
 
 
 def pan_from_tilt(*, tilt_rad: float) -> F64:
     c, s = math.cos(tilt_rad), math.sin(tilt_rad)
-    return _pose(
-        np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]), np.array([0.0, 0.0, TILT_ABOVE_PAN_M])
+    return np.array(
+        [[c, 0.0, s, 0.0], [0.0, 1.0, 0.0, 0.0], [-s, 0.0, c, TILT_ABOVE_PAN_M], [0.0, 0.0, 0.0, 1.0]]
     )
 
 
@@ -109,16 +106,28 @@ def look_at(*, head_base_m: F64, target_m: F64) -> tuple[float, float]:
     """Pan and tilt that point the camera's optical axis at ``target_m`` (base frame): the
     optical centre lies on the tilt link's x axis, so aiming that axis from the tilt axis is
     exact."""
-    d = np.asarray(target_m, dtype=float) - (head_base_m + np.array([0.0, 0.0, TILT_ABOVE_PAN_M]))
-    return math.atan2(d[1], d[0]), math.atan2(-d[2], math.hypot(d[0], d[1]))
+    dx = float(target_m[0]) - float(head_base_m[0])
+    dy = float(target_m[1]) - float(head_base_m[1])
+    dz = float(target_m[2]) - float(head_base_m[2]) - TILT_ABOVE_PAN_M
+    return math.atan2(dy, dx), math.atan2(-dz, math.hypot(dx, dy))
+
+
+def _set_rotation(pose: F64, angle_rad: float, *, rows: tuple[int, int]) -> None:
+    """Rewrite ``pose``'s rotation about one axis: ``rows = (i, j)`` spans the plane it turns
+    (``(0, 1)`` about z as in :func:`base_from_pan`, ``(2, 0)`` about y as in :func:`pan_from_tilt`)."""
+    c, s = math.cos(angle_rad), math.sin(angle_rad)
+    i, j = rows
+    pose[i, i] = c
+    pose[i, j] = -s
+    pose[j, i] = s
+    pose[j, j] = c
 
 
 def _wrap(angle_rad: float) -> float:
     return (angle_rad + math.pi) % (2.0 * math.pi) - math.pi
 
 
-@dataclass(frozen=True, slots=True)
-class HeadReading:
+class HeadReading(NamedTuple):
     """The head's joint angles as the robot computer receives them, stamped ``t_s``."""
 
     t_s: float
@@ -171,7 +180,8 @@ class PanTiltHead:
         """The cycle starting at ``t_s``: read the joints (delivered ``latency_s`` later), move
         toward ``target_m`` (``"follow"``) over the cycle, and return the readings due by ``t_s``."""
         c = self.config
-        pan, tilt = self.angles_at(t_s)
+        # In "follow" the newest grid sample is the angle at t_s (step is called on every cycle).
+        pan, tilt = (self.pan_rad[-1], self.tilt_rad[-1]) if c.motion == "follow" else self.angles_at(t_s)
         reading = HeadReading(t_s=t_s + c.reading_stamp_error_s, pan_rad=pan + c.pan_bias_rad, tilt_rad=tilt)
         self._queue.append((t_s + c.latency_s, reading))
         if c.motion == "follow":
@@ -188,9 +198,9 @@ class PanTiltHead:
         pan, tilt = self.pan_rad[-1], self.tilt_rad[-1]
         want_pan, want_tilt = look_at(head_base_m=self.head_base_m, target_m=target_m)
         step_rad = c.max_speed_rad_s * self.cycle_s
-        for angles, error in ((self.pan_rad, _wrap(want_pan - pan)), (self.tilt_rad, want_tilt - tilt)):
-            move = min(max(c.follow_gain_per_s * error * self.cycle_s, -step_rad), step_rad)
-            angles.append(angles[-1] + move)
+        gain_step = c.follow_gain_per_s * self.cycle_s
+        self.pan_rad.append(pan + min(max(gain_step * _wrap(want_pan - pan), -step_rad), step_rad))
+        self.tilt_rad.append(tilt + min(max(gain_step * (want_tilt - tilt), -step_rad), step_rad))
 
 
 class HeadCameraChain:
@@ -211,6 +221,9 @@ class HeadCameraChain:
         g.add_stamped("head_tilt", "head_pan")
         g.add_static("camera", "head_tilt", TILT_FROM_CAMERA)
         self.graph = g
+        # The two joints' transforms, rewritten in place for each reading (the graph copies).
+        self._base_from_pan = base_from_pan(head_base_m=self.head_base_m, pan_rad=0.0)
+        self._pan_from_tilt = pan_from_tilt(tilt_rad=0.0)
         self.first_reading_s = math.inf
         self.newest_reading_s = -math.inf
         self.unplaced = 0
@@ -218,9 +231,10 @@ class HeadCameraChain:
         self.compositions: list[tuple[float, F64]] = []
 
     def add_reading(self, reading: HeadReading) -> None:
-        base_from_pan_now = base_from_pan(head_base_m=self.head_base_m, pan_rad=reading.pan_rad)
-        self.graph.set_transform("head_pan", reading.t_s, base_from_pan_now)
-        self.graph.set_transform("head_tilt", reading.t_s, pan_from_tilt(tilt_rad=reading.tilt_rad))
+        _set_rotation(self._base_from_pan, reading.pan_rad, rows=(0, 1))
+        _set_rotation(self._pan_from_tilt, reading.tilt_rad, rows=(2, 0))
+        self.graph.set_transform("head_pan", reading.t_s, self._base_from_pan)
+        self.graph.set_transform("head_tilt", reading.t_s, self._pan_from_tilt)
         self.first_reading_s = min(self.first_reading_s, reading.t_s)
         self.newest_reading_s = reading.t_s
 

@@ -372,10 +372,12 @@ def simulate(
         while person_queue and person_queue[0][0] <= t + 1e-9:
             perceived = person_queue.pop(0)[1]
         if camera_head is not None and camera_chain is not None:
-            # The head reads its joints (for the arm, later), then turns over the cycle.
+            # The head reads its joints (for the arm, later), then turns over the cycle. Its
+            # bodies touch nothing: they are posed only for the video.
             for reading in camera_head.step(t, target_m=center):
                 camera_chain.add_reading(reading)
-            scene.set_head(*camera_head.angles_at(t))
+            if video is not None:
+                scene.set_head(*camera_head.angles_at(t))
         if camera.due(t):
             a0, a1, _ = robot_caps.at(qpos)
             occluder_a[:n_person_occluders] = track.a[k, occluding_rows]

@@ -14,9 +14,10 @@ compensation, inertia times the commanded acceleration, and the actuators' dampi
 commanded velocity (so that the servo does not lag behind a moving reference).
 
 With a pan-tilt head (``[head]``), the camera sits on two mocap bodies, ``head_pan`` at
-``vision.camera_position`` and ``head_tilt`` on top of it, posed every cycle from the head's
-angles (:meth:`Scene.set_head`; no joints, so the arm's 7 DoF stay the model's only ones), with
-the camera body ``head_camera`` fixed on the tilt link.
+``vision.camera_position`` and ``head_tilt`` on top of it, posed from the head's angles
+(:meth:`Scene.set_head`, every cycle of a run that records a video: they touch nothing; no
+joints, so the arm's 7 DoF stay the model's only ones), with the camera body ``head_camera``
+fixed on the tilt link.
 
 The person and the object are mocap bodies: they move as the scenario says and push the robot
 if it runs into them. Contacts are counted between the robot's and the person's geoms only; the
@@ -167,6 +168,11 @@ def _arm_xml() -> tuple[ET.Element, ET.Element | None, ET.Element]:
         )
     ET.SubElement(last, "site", name="tcp", pos=f"0 0 {z + TCP_FROM_FLANGE_M}", size="0.006", rgba="1 0 0 1")
     return base, root.find("contact"), actuator
+
+
+_Z_AXIS = np.array([0.0, 0.0, 1.0])
+_Y_AXIS = np.array([0.0, 1.0, 0.0])
+_TILT_AXIS_IN_PAN = np.array([0.0, 0.0, TILT_ABOVE_PAN_M])
 
 
 def _camera_xml(scenario: Scenario) -> str:
@@ -331,6 +337,9 @@ class Scene:
             self.head_pan_mocap = mocap("head_pan")
             self.head_tilt_mocap = mocap("head_tilt")
             self.head_camera_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "head_camera")
+            # set_head's buffers (it runs every control cycle).
+            self._q_pan, self._q_tilt_in_pan, self._q_tilt = np.zeros(4), np.zeros(4), np.zeros(4)
+            self._tilt_axis_offset = np.zeros(3)
         arm_root = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "lwr4_base")
         robot_bodies = {b for b in range(m.nbody) if self._descends(b, arm_root)}
         person_bodies = {
@@ -397,17 +406,14 @@ class Scene:
     def set_head(self, pan_rad: float, tilt_rad: float) -> None:
         """Pose the head's mocap bodies for its angles (MuJoCo's quaternions, not the perception
         module's matrices: the test of the camera chain compares the two)."""
-        q_pan = np.zeros(4)
-        mujoco.mju_axisAngle2Quat(q_pan, np.array([0.0, 0.0, 1.0]), pan_rad)
-        q_tilt_in_pan = np.zeros(4)
-        mujoco.mju_axisAngle2Quat(q_tilt_in_pan, np.array([0.0, 1.0, 0.0]), tilt_rad)
-        q_tilt = np.zeros(4)
+        q_pan, q_tilt_in_pan, q_tilt = self._q_pan, self._q_tilt_in_pan, self._q_tilt
+        mujoco.mju_axisAngle2Quat(q_pan, _Z_AXIS, pan_rad)
+        mujoco.mju_axisAngle2Quat(q_tilt_in_pan, _Y_AXIS, tilt_rad)
         mujoco.mju_mulQuat(q_tilt, q_pan, q_tilt_in_pan)
-        tilt_axis = np.zeros(3)
-        mujoco.mju_rotVecQuat(tilt_axis, np.array([0.0, 0.0, TILT_ABOVE_PAN_M]), q_pan)
+        mujoco.mju_rotVecQuat(self._tilt_axis_offset, _TILT_AXIS_IN_PAN, q_pan)
         self._mocap_pos[self.head_pan_mocap] = self.head_base_m
         self._mocap_quat[self.head_pan_mocap] = q_pan
-        self._mocap_pos[self.head_tilt_mocap] = self.head_base_m + tilt_axis
+        np.add(self.head_base_m, self._tilt_axis_offset, out=self._mocap_pos[self.head_tilt_mocap])
         self._mocap_quat[self.head_tilt_mocap] = q_tilt
 
     def head_camera_pose(self) -> F64:
