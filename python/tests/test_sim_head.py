@@ -18,6 +18,7 @@ import lissom
 import mujoco
 import numpy as np
 import pytest
+from lissom.sim.camera import StereoCamera
 from lissom.sim.drivers import Command, Observation, VisionMeasurement, make_driver
 from lissom.sim.metrics import metrics
 from lissom.sim.run import RunResult, simulate
@@ -25,6 +26,7 @@ from lissom.sim.scenario import (
     HeadConfig,
     Scenario,
     ScenarioError,
+    VisionConfig,
     dump_scenario,
     parse_scenario,
     shipped_scenario,
@@ -135,6 +137,19 @@ def test_a_correct_chain_delivers_the_truth_whichever_latency_is_longer(head_lat
     truth, measured = truth_and_measured_in_base(result, seen)
     assert len(seen) > 40
     assert np.abs(measured - truth).max() < 1e-9
+
+
+def test_occlusion_is_checked_from_where_the_head_puts_the_camera() -> None:
+    camera = StereoCamera(VisionConfig(camera_position=(0.0, 0.0, 1.0)), seed=0)
+    target = np.array([1.0, 0.0, 1.0])
+    # A short upright capsule on the line from (0, 1, 1) to the target, 0.5 m off the line from
+    # the configured position.
+    occluders = (np.array([[0.5, 0.5, 0.9]]), np.array([[0.5, 0.5, 1.1]]), np.array([0.05]))
+    assert not camera.occluded(target, occluders)
+    base_from_camera = np.eye(4)
+    base_from_camera[:3, 3] = [0.0, 1.0, 1.0]
+    camera.place(base_from_camera)
+    assert camera.occluded(target, occluders)
 
 
 # ---- 2. tracking with a moving head is as good as with the fixed camera ----
