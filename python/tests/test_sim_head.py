@@ -19,6 +19,7 @@ import mujoco
 import numpy as np
 import pytest
 from lissom.sim.camera import StereoCamera
+from lissom.sim.distribution import DistributionError, parse_distribution
 from lissom.sim.drivers import Command, Observation, VisionMeasurement, make_driver
 from lissom.sim.metrics import metrics
 from lissom.sim.run import RunResult, simulate
@@ -270,3 +271,45 @@ def test_head_scenarios_round_trip_and_headless_files_have_no_head_table() -> No
     headless = dump_scenario(shipped_scenario("nominal"))
     assert "[head]" not in headless
     assert parse_scenario(tomllib.loads(headless), name="nominal") == shipped_scenario("nominal")
+
+
+# ---- campaigns can draw heads ----
+
+
+def test_a_distribution_draws_heads_with_their_keys_and_none_without() -> None:
+    d = parse_distribution(
+        {
+            "head": {
+                "motion": {"choices": ["none", "follow", "sinusoid"]},
+                "latency_s": {"range": [0.0, 0.04]},
+                "pan_amplitude_rad": {"range": [0.0, 0.4]},
+                "pan_bias_rad": 0.01,
+            }
+        }
+    )
+    draws = [d.draw(5, i) for i in range(60)]
+    motions = {s.head.motion for s in draws}
+    assert motions == {"none", "follow", "sinusoid"}
+    for s in draws:
+        if s.head.motion == "none":
+            assert s.head == HeadConfig()
+        else:
+            assert 0.0 <= s.head.latency_s <= 0.04 and 0.0 <= s.head.pan_amplitude_rad <= 0.4
+            assert s.head.pan_bias_rad == 0.01
+            assert parse_scenario(tomllib.loads(dump_scenario(s)), name=s.name) == s
+    assert [d.draw(5, i) for i in range(60)] == draws
+
+
+@pytest.mark.parametrize(
+    ("head", "key"),
+    [
+        ({"latency_s": 0.02}, "head.latency_s"),
+        ({"motion": "none", "pan_bias_rad": 0.1}, "head.pan_bias_rad"),
+        ({"motion": "follow", "latency_s": {"range": [-0.1, 0.02]}}, "head.latency_s"),
+        ({"motion": {"choices": ["follow", "nod"]}}, "head.motion"),
+    ],
+)
+def test_a_bad_head_distribution_names_the_key(head: dict, key: str) -> None:
+    with pytest.raises(DistributionError) as info:
+        parse_distribution({"head": head})
+    assert info.value.key == key

@@ -2,8 +2,9 @@
 set of choices or a fixed value, and a sampler in which scenario ``i`` of seed ``S`` depends on
 ``(S, i)`` alone.
 
-The file has the scenario file's tables (``[run]``, ``[vision]``, ``[human]``) and keys (see
-``docs/scenarios.md``); a key left out keeps the scenario default. Each value is one of:
+The file has the scenario file's tables (``[run]``, ``[vision]``, ``[human]``, ``[head]``) and
+keys (see ``docs/scenarios.md``); a key left out keeps the scenario default. A draw whose
+``head.motion`` is ``"none"`` has no head, and its other ``[head]`` draws are left out. Each value is one of:
 
 * a plain value: fixed (``occlusion = true``);
 * ``{ range = [lo, hi] }``: uniform in ``[lo, hi]`` (whole numbers when both ends are integers);
@@ -36,6 +37,7 @@ from typing import Any
 import numpy as np
 
 from lissom.sim.scenario import (
+    HeadConfig,
     HumanConfig,
     RunConfig,
     Scenario,
@@ -57,7 +59,12 @@ __all__ = [
 WINDOW_GAP_S = 0.1
 MAX_REDRAWS = 100
 
-_TABLES: dict[str, Any] = {"run": RunConfig(), "vision": VisionConfig(), "human": HumanConfig()}
+_TABLES: dict[str, Any] = {
+    "run": RunConfig(),
+    "vision": VisionConfig(),
+    "human": HumanConfig(),
+    "head": HeadConfig(),
+}
 _POINT_KEYS = {"vision.camera_position", "human.hand_start"}
 _WINDOW_KEYS = {"vision.dropouts", "human.distractions", "human.intrusions"}
 
@@ -215,17 +222,27 @@ def _ends(spec: Any) -> list[Any]:
     raise TypeError(type(spec).__name__)
 
 
-# Rules that relate several keys (the hand's height and its distance from the robot's axis):
-# an extreme may break them where most draws do not, so they are met by drawing again.
-_CROSS_KEY_RULES = ("human.hand_start: ", "human.hand_start[2]: the hand's height")
+# Rules that relate several keys (the hand's height and its distance from the robot's axis, a
+# head's peak speed and the age of its readings): an extreme may break them where most draws do
+# not, so they are met by drawing again.
+_CROSS_KEY_RULES = (
+    "human.hand_start: ",
+    "human.hand_start[2]: the hand's height",
+    "head.pan_amplitude_rad: peak speed",
+    "head.tilt_amplitude_rad: peak speed",
+    "head.latency_s: vision.latency_s - head.latency_s",
+)
 
 
 def _check_by_scenario(key: str, spec: Any) -> None:
     """Every extreme of ``spec`` must pass the scenario's own check of ``key``."""
     section, name = key.split(".")
     for value in _ends(spec):
+        table = {name: value}
+        if section == "head" and name != "motion":
+            table["motion"] = "sinusoid"  # a head key is checked on a head
         try:
-            parse_scenario({section: {name: value}})
+            parse_scenario({section: table})
         except ScenarioError as e:
             if str(e).startswith(_CROSS_KEY_RULES):
                 continue
@@ -248,10 +265,12 @@ class Distribution:
         rng = np.random.default_rng(np.random.SeedSequence([seed, index]))
         sampled = {key for key, _ in self.samplers}
         for _ in range(MAX_REDRAWS):
-            tables: dict[str, dict[str, Any]] = {"run": {}, "vision": {}, "human": {}}
+            tables: dict[str, dict[str, Any]] = {"run": {}, "vision": {}, "human": {}, "head": {}}
             for key, sampler in self.samplers:
                 section, name = key.split(".")
                 tables[section][name] = sampler.draw(rng)
+            if tables["head"].get("motion", "none") == "none":
+                tables["head"] = {}
             if "run.seed" not in sampled:
                 tables["run"]["seed"] = int(rng.integers(0, 2**31 - 1))
             try:
@@ -274,6 +293,11 @@ def parse_distribution(data: dict[str, Any], *, name: str = "distribution", sour
                 raise DistributionError(
                     f"{section}.{key}", f"unknown key (known keys of [{section}]: {', '.join(known)})"
                 )
+    head = data.get("head", {})
+    motion = head.get("motion", "none")
+    if any(key != "motion" for key in head) and motion == "none":
+        other = sorted(key for key in head if key != "motion")[0]
+        raise DistributionError(f"head.{other}", "has no effect unless head.motion draws a head")
     samplers: list[tuple[str, Any]] = []
     # The scenario's field order, not the file's: the same draws however the file is arranged.
     for section, defaults in _TABLES.items():

@@ -22,7 +22,9 @@ At pan = tilt = 0 the camera looks along the base's +x.
 
 Matching readings to a measurement: the graph holds one stamped edge per joint, so a lookup
 between two readings interpolates each joint's angle linearly (geodesic on a one-axis rotation),
-exactly as the head moves between two cycles in ``"follow"``. One stamped ``base_from_camera``
+exactly as the head moves between two cycles in ``"follow"`` (in ``"sinusoid"``, a capture
+between two readings sees the chord's error, at most ``amplitude * omega**2 * cycle_s**2 / 8``;
+none on the default grid, where captures fall on cycles). One stamped ``base_from_camera``
 edge would instead move the camera's origin on a chord of the arc. A measurement waits in the
 chain until a reading at or after its capture time has arrived (when the head's latency is the
 longer one), so no pose is extrapolated.
