@@ -115,6 +115,8 @@ def test_chain_is_composed_every_cycle_with_a_measurement_and_is_the_true_camera
     # One composition per measurement delivered, and every one reached the driver.
     assert len(chain.compositions) == result.vision_counts["delivered"] == len(seen) > 50
     assert [t for t, _ in chain.compositions] == [m.t_s for m in seen]
+    cycles_with_a_measurement = int((~np.isnan(result.log["target_measurement"][:, 0])).sum())
+    assert len(chain.compositions) == cycles_with_a_measurement
     # The head turns while it follows the swaying object, so the composed pose changes.
     rotations = [arm_from_camera[:3, :3] for _, arm_from_camera in chain.compositions]
     turned_rad = max(np.linalg.norm(lissom.frames.so3_log(r.T @ rotations[0])) for r in rotations)
