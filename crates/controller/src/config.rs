@@ -174,6 +174,16 @@ pub struct SeparationConfig {
     pub limb_acceleration_m_s2: Real,
     /// The largest acceleration of the body (torso, head) [m/s^2].
     pub body_acceleration_m_s2: Real,
+    /// A stopped arm backs away from a person capsule (not the offering arm) that comes
+    /// within `evade_distance_m` of the flange (surface distance) closing faster than
+    /// `evade_closing_m_s`, at `evade_speed_m_s` straight away from it [m, m/s, m/s]. Off by
+    /// default (speed 0): in the simulated campaign an arm backing away at 0.25-0.35 m/s was
+    /// caught by a reaching hand while it moved, which a held stop never is.
+    pub evade_distance_m: Real,
+    /// See `evade_distance_m` [m/s].
+    pub evade_closing_m_s: Real,
+    /// See `evade_distance_m` [m/s].
+    pub evade_speed_m_s: Real,
 }
 
 /// How far a person capsule can move in a given time: from its measured speed, at most at a
@@ -355,6 +365,9 @@ impl ControllerConfig {
                 speed_min_interval_s: 0.02,
                 limb_acceleration_m_s2: 10.0,
                 body_acceleration_m_s2: 4.0,
+                evade_distance_m: 0.5,
+                evade_closing_m_s: 0.1,
+                evade_speed_m_s: 0.0,
             },
             time_law: TimeLawLimits { rate_change_max_per_s: 2.0, rate_jerk_max_per_s2: 20.0 },
             costs: CostConfig::default_human(),
@@ -409,6 +422,7 @@ impl ControllerConfig {
         positive("separation.offering_speed_m_s", s.offering_speed_m_s)?;
         positive("separation.limb_acceleration_m_s2", s.limb_acceleration_m_s2)?;
         positive("separation.body_acceleration_m_s2", s.body_acceleration_m_s2)?;
+        positive("separation.evade_closing_m_s", s.evade_closing_m_s)?;
         positive("separation.handover_speed_m_s", s.handover_speed_m_s)?;
         let non_negative = |field: &'static str, value: Real| {
             if value.is_finite() && value >= 0.0 {
@@ -421,6 +435,9 @@ impl ControllerConfig {
         non_negative("separation.handover_clearance_m", s.handover_clearance_m)?;
         non_negative("separation.handover_zone_m", s.handover_zone_m)?;
         non_negative("separation.speed_min_interval_s", s.speed_min_interval_s)?;
+        // Zero distance or speed: never back away.
+        non_negative("separation.evade_distance_m", s.evade_distance_m)?;
+        non_negative("separation.evade_speed_m_s", s.evade_speed_m_s)?;
         if !(t.min_speed_factor > 0.0 && t.min_speed_factor <= 1.0) {
             return Err(ConfigError::Range {
                 field: "thresholds.min_speed_factor",

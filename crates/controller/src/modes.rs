@@ -65,6 +65,11 @@ impl Controller {
         match self.state {
             SupervisorState::Stopping => brake(self, 1.0),
             SupervisorState::Stopped
+                if self.evade_direction.is_some() && self.stop_cause == Status::StopCollisionPredicted =>
+            {
+                self.evade_one_cycle()
+            }
+            SupervisorState::Stopped
             | SupervisorState::Idle
             | SupervisorState::Done
             | SupervisorState::Replanning => brake(self, suspend_fraction),
@@ -94,6 +99,24 @@ impl Controller {
                 self.run_primitive(t_s)
             }
         }
+    }
+
+    /// One cycle of backing away: the flange moves at `evade_speed_m_s` along
+    /// `evade_direction`, holding its orientation, within the joint limits (the guard).
+    fn evade_one_cycle(&mut self) -> Result<(), Status> {
+        let Some(u) = self.evade_direction else {
+            return Ok(());
+        };
+        let n = self.model.dofs();
+        let state = *self.guard.state();
+        let v = u * self.config.separation.evade_speed_m_s;
+        let twist = Vector6::new(v.x, v.y, v.z, 0.0, 0.0, 0.0);
+        let mut qd = [0.0; MAX_JOINTS];
+        self.ik
+            .joint_velocity(&self.model, &state.q[..n], &twist, &mut qd[..n])
+            .map_err(|_| Status::FaultInternal)?;
+        let qdd = [0.0; MAX_JOINTS];
+        self.guard.track_velocity(&qd[..n], &qdd[..n]).map_err(|_| Status::FaultInternal)
     }
 
     pub(crate) fn on_joint_segment(&self) -> bool {

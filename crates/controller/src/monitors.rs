@@ -130,6 +130,7 @@ impl Controller {
         self.separation_stop_time_s = Real::INFINITY;
         self.separation_stop_time_gripper_s = Real::INFINITY;
         self.offering_distance_m = Real::INFINITY;
+        self.evade_direction = None;
         let Some(person) = self.person else { return };
         let n = self.model.dofs();
         let dt = self.config.cycle_s;
@@ -168,18 +169,23 @@ impl Controller {
                 self.offering_distance_m = self.offering_distance_m.min(d);
             }
         }
+        if let Some(f) = flange {
+            self.evade_direction = self.evade_direction_from(&person, &f);
+        }
         // The hand-over: slow, and near the offering arm (see `SeparationConfig`).
         let handover = tool_speed <= sep.handover_speed_m_s && self.offering_distance_m < sep.handover_zone_m;
-        // How fast each capsule closes on the flange (its measured velocity toward it), on a
-        // planned joint path: there the gripper does not follow the offering hand. In the
-        // Cartesian modes it tracks the object that hand holds, and moves with it.
+        // How fast each capsule closes on the flange: its measured velocity toward it, less the
+        // flange's own (a tracking gripper moves with the hand that holds the object; a
+        // waiting or braking one does not, and a swaying hand closes on it at its own speed).
         let mut closing_m_s = [0.0; MAX_BODY_CAPSULES];
-        if let (Some(f), true) = (flange, self.on_joint_segment()) {
+        if let Some(f) = flange {
+            let flange_velocity = self.flange_velocity_m_s(&now);
             for (i, c) in person.body().iter().enumerate() {
                 let toward = f - closest_on_segment(&f, &c.a_in_base_m, &c.b_in_base_m);
                 let d = toward.norm();
                 if d > 0.0 {
-                    closing_m_s[i] = self.person_velocity_m_s[i].dot(&toward).max(0.0) / d;
+                    closing_m_s[i] =
+                        (self.person_velocity_m_s[i] - flange_velocity).dot(&toward).max(0.0) / d;
                 }
             }
         }
@@ -197,8 +203,9 @@ impl Controller {
             growth.links_m[i] = Some(reach.distance_m(links_t) + c_m);
             match (kind, handover) {
                 // The consented approach still sees the offering arm close in at its measured
-                // speed toward the gripper on a joint path (a hand reaching 0.3 m/s toward it
-                // covers 2 cm in the reaction time); a hand moving across, or away, adds nothing.
+                // speed toward the gripper, relative to the gripper's (a hand reaching 0.3 m/s
+                // toward it covers 2 cm in the reaction time); moving across, or away, adds
+                // nothing.
                 (CapsuleKind::Offering, true) => {
                     plain.gripper_m[i] =
                         Some(closing_m_s[i] * (reaction_s + brake_s) + sep.handover_clearance_m)
@@ -262,6 +269,33 @@ impl Controller {
         };
     }
 
+    /// The direction (unit, base frame) a stopped arm's flange backs away in: straight away
+    /// from the nearest capsule (not of the offering arm) within `evade_distance_m` of it that
+    /// closes on it faster than `evade_closing_m_s`; `None` when none does.
+    fn evade_direction_from(&self, person: &crate::io::Human, flange: &Vec3) -> Option<Vec3> {
+        let sep = &self.config.separation;
+        let mut best: Option<(Real, Vec3)> = None;
+        for (i, (c, kind)) in person.body().iter().zip(person.capsule_kinds()).enumerate() {
+            if *kind == CapsuleKind::Offering {
+                continue;
+            }
+            let away = flange - closest_on_segment(flange, &c.a_in_base_m, &c.b_in_base_m);
+            let d = away.norm();
+            if d <= 0.0 {
+                continue;
+            }
+            let surface = d - c.radius_m;
+            let closing = self.person_velocity_m_s[i].dot(&away) / d;
+            if surface < sep.evade_distance_m
+                && closing > sep.evade_closing_m_s
+                && best.is_none_or(|(b, _)| surface < b)
+            {
+                best = Some((surface, away / d));
+            }
+        }
+        best.map(|(_, u)| u)
+    }
+
     /// Plans the fastest brake at the full limits from `from` into `brake_plan` (as the guard's
     /// stop does) and returns its duration [s].
     fn plan_brake_preview(&mut self, from: &JointState) -> Result<Real, lissom_otg::PlanError> {
@@ -293,11 +327,25 @@ impl Controller {
         if self.model.jacobian(&state.q[..n], &mut self.jacobian).is_err() {
             return Real::INFINITY;
         }
+        self.flange_velocity_from_jacobian(state).norm()
+    }
+
+    /// Linear velocity of the flange origin at `state` (`J_v qd`) [m/s]; zero when the
+    /// kinematics fails (the closing speed is then the person's own).
+    fn flange_velocity_m_s(&mut self, state: &JointState) -> Vec3 {
+        let n = self.model.dofs();
+        if self.model.jacobian(&state.q[..n], &mut self.jacobian).is_err() {
+            return Vec3::zeros();
+        }
+        self.flange_velocity_from_jacobian(state)
+    }
+
+    fn flange_velocity_from_jacobian(&self, state: &JointState) -> Vec3 {
         let mut v = Vec3::zeros();
-        for i in 0..n {
+        for i in 0..self.model.dofs() {
             v += self.jacobian.fixed_view::<3, 1>(0, i) * state.qd[i];
         }
-        v.norm()
+        v
     }
 
     /// The target of a primitive at `t_s`: its point moved with the object (or fixed in the

@@ -274,10 +274,35 @@ class Distribution:
             if "run.seed" not in sampled:
                 tables["run"]["seed"] = int(rng.integers(0, 2**31 - 1))
             try:
-                return parse_scenario(tables, name=f"{self.name}-{seed}-{index}")
+                scenario = parse_scenario(tables, name=f"{self.name}-{seed}-{index}")
             except ScenarioError:
                 continue
+            if person_clear_of_arm_at_rest(scenario):
+                return scenario
         raise DistributionError("", f"no valid scenario in {MAX_REDRAWS} draws (seed {seed}, index {index})")
+
+
+# A drawn person must start at least this far from the arm at rest [m]: a person does not stand
+# with a hand inside a robot, and such a draw starts with a contact no controller can avoid.
+START_CLEARANCE_M = 0.05
+
+
+def person_clear_of_arm_at_rest(scenario: Scenario) -> bool:
+    """Whether the person at ``t = 0`` keeps ``START_CLEARANCE_M`` from the arm in its home pose."""
+    from lissom import robot
+    from lissom.sim.drivers import DriverConfig
+    from lissom.sim.geometry import RobotCapsules, capsule_distances
+    from lissom.sim.person import Person
+    from lissom.sim.scene import ARM_MOUNT_HEIGHT_M, TCP_FROM_FLANGE_M
+
+    state = Person(scenario.human, scenario.run.seed).state(0.0)
+    a0, a1, radius = RobotCapsules(robot.lwr4(), TCP_FROM_FLANGE_M).at(np.array(DriverConfig().home_q))
+    up = np.array([0.0, 0.0, ARM_MOUNT_HEIGHT_M])
+    pa = np.array([c.a for c in state.capsules]) - up
+    pb = np.array([c.b for c in state.capsules]) - up
+    pr = np.array([c.radius_m for c in state.capsules])
+    d = capsule_distances(a0[:, None], a1[:, None], radius[:, None], pa[None], pb[None], pr[None])
+    return bool(d.min() >= START_CLEARANCE_M)
 
 
 def parse_distribution(data: dict[str, Any], *, name: str = "distribution", source: str = "") -> Distribution:

@@ -162,14 +162,12 @@ class DriverConfig:
     estimator_model: str = "imm"
     """The built-in driver's Kalman filter (:class:`lissom.tracking.PositionTracker` model).
     The IMM's default bank tracks the hand better than one constant-velocity filter (0.02
-    m^2/s^3) in every shipped scenario: RMS error of the estimate while tracking 6 % (nominal)
-    to 65 % (intrusion) lower (python/tests/test_sim_driver.py checks two). The controller
-    adapter keeps the controller's own constant-velocity tracker: with the IMM there
-    (``ControllerConfig(tracker_model="imm")``) the estimate was better in four scenarios of
-    six but the hand-over took longer in two (nominal 4.0 -> 8.9 s)."""
+    m^2/s^3) in every shipped scenario: RMS error of the estimate while tracking 2 % (nominal)
+    to 65 % (intrusion) lower (python/tests/test_sim_driver.py checks two). The controller's
+    own tracker is ``controller_tracker_model``."""
     process_noise: float = 0.02
-    """Process noise of a constant-velocity tracker (the controller's, and the built-in
-    driver's with ``estimator_model="constant_velocity"``) [m^2/s^3]."""
+    """Process noise of a constant-velocity tracker (the built-in driver's with
+    ``estimator_model="constant_velocity"``, and the controller's with that model) [m^2/s^3]."""
     synchronization: str = "none"
     """Joint synchronization of the tracking OTG. With a moving target, time synchronization
     makes joints with a short move wait by moving away and back; each joint on its own time
@@ -231,7 +229,9 @@ class DriverConfig:
     frame and starts from where the tool is, so the entry need not be tight, and the noisy
     estimate of a swaying object rarely grants the default 2 cm and 5 cm/s."""
     controller_tracker_model: str = "imm"
-    """The controller's object tracker (``ControllerConfig.tracker_model``)."""
+    """The controller's object tracker (``ControllerConfig.tracker_model``): the IMM bank follows
+    a swaying hand with less lag than one constant-velocity filter, and the grasp closes on
+    the tracking error."""
     retreat_speed_fraction: float = 0.3
     """The retreat's plan home keeps this fraction of the joint velocity, acceleration and jerk
     limits: it starts next to the person, where a faster plan's longer brake would stop it."""

@@ -145,6 +145,8 @@ class ControllerDriver:
         self.recent: list[tuple[float, F64]] = []
         """The object's recent measured positions ``(t_s, position)``, for its mean."""
         self.last_step_t_s = -math.inf
+        self.at_rest = True
+        """Whether the last command was at rest (plans start from rest)."""
         self.human_now: Human | None = None
         self._capsule_rows: dict[bytes, list[tuple[int, float, str]]] = {}
 
@@ -293,6 +295,7 @@ class ControllerDriver:
             )
         )
         events += self._translate_events(t, cmd)
+        self.at_rest = max(float(np.max(np.abs(cmd.qd))), float(np.max(np.abs(cmd.qdd)))) < 1e-6
         self._after_step(t, cmd, plan is not None, events)
         events += self.plan_events
         self.plan_events.clear()
@@ -303,7 +306,8 @@ class ControllerDriver:
         jerk = (qdd - self.cmd_qdd) / self.cycle_s
         self.cmd_q, self.cmd_qdd = q, qdd
         # The controller is "done" after each of its tasks; the hand-over only after the retreat.
-        state = _PHASE_STATE.get(self.phase, "executing" if cmd.state == "done" else cmd.state)
+        phase = self.after_brake if self.phase is TaskPhase.BRAKING else self.phase
+        state = _PHASE_STATE.get(phase, "executing" if cmd.state == "done" else cmd.state)
         return Command(
             q=q,
             qd=np.asarray(cmd.qd, dtype=float),
@@ -331,7 +335,7 @@ class ControllerDriver:
         # The plan waits for the person's first perception: the planner and the cost maps that
         # cut the plan need it.
         ready = mean is not None and self.human_now is not None
-        if self.needs_plan and ready and self.controller.state in ("idle", "done"):
+        if self.needs_plan and ready and self.at_rest and self.controller.state in ("idle", "done"):
             if self._plan_approach(mean):
                 self.needs_plan = False
                 self.phase = TaskPhase.APPROACH
@@ -383,8 +387,7 @@ class ControllerDriver:
             self._restart(cmd)
             return
         if self.phase is TaskPhase.BRAKING:
-            at_rest = max(float(np.max(np.abs(cmd.qd))), float(np.max(np.abs(cmd.qdd)))) < 1e-6
-            if cmd.state in ("suspended", "idle", "done") and at_rest:
+            if cmd.state in ("suspended", "idle", "done") and self.at_rest:
                 self.phase = self.after_brake
                 self.cmd_q = np.asarray(cmd.q, dtype=float)
                 self._plan_to(self.q_home)
@@ -417,10 +420,10 @@ class ControllerDriver:
         elif self.phase in (TaskPhase.CLOSE, TaskPhase.HOLD):
             self._track(0.0)
         elif self.phase in (TaskPhase.RETREAT, TaskPhase.BRAKING):
-            self.phase = TaskPhase.RETREAT
-            self._plan_to(self.q_home)
+            # The plan home starts from rest: after braking (a stopped arm may back away).
+            self.phase, self.after_brake = TaskPhase.BRAKING, TaskPhase.RETREAT
         elif self.phase is TaskPhase.ABORTING:
-            self._plan_to(self.q_home)
+            self.phase, self.after_brake = TaskPhase.BRAKING, TaskPhase.ABORTING
 
     def _translate_events(self, t_s: float, cmd: ControllerCommand) -> list[tuple[str, str]]:
         """The controller's new log entries as the simulator's events."""
