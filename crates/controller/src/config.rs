@@ -177,7 +177,7 @@ pub struct SeparationConfig {
     /// A stopped arm backs away from a person capsule (not the offering arm) that comes
     /// within `evade_distance_m` of the flange (surface distance) closing faster than
     /// `evade_closing_m_s`, at `evade_speed_m_s` straight away from it [m, m/s, m/s]. Off by
-    /// default (speed 0): in the simulated campaign an arm backing away at 0.25-0.35 m/s was
+    /// default (speed 0): in the simulated campaign an arm backing away at 0.25 to 0.6 m/s was
     /// caught by a reaching hand while it moved, which a held stop never is.
     pub evade_distance_m: Real,
     /// See `evade_distance_m` [m/s].
