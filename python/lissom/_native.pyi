@@ -532,6 +532,32 @@ class ControllerCommand:
     target: _F64 | None
     step_ns: int
 
+class Human:
+    """The person in the robot base frame, converted once from arrays (reuse it while it is the
+    newest perception): capsule ends ``a``, ``b`` ``(k, 3)``, ``radius_m`` ``(k,)``, ``kinds``
+    (``"limb"``, ``"body"``, ``"offering"``; all limbs when None). Wrong shapes and non-finite
+    points raise InvalidInputError naming the field."""
+
+    def __init__(
+        self,
+        t_s: float,
+        head: npt.ArrayLike,
+        gaze: npt.ArrayLike,
+        shoulder: npt.ArrayLike,
+        a: npt.ArrayLike,
+        b: npt.ArrayLike,
+        radius_m: npt.ArrayLike,
+        kinds: Sequence[str] | None = None,
+        looking: bool | None = None,
+    ) -> None: ...
+    @property
+    def t_s(self) -> float: ...
+    @property
+    def n_capsules(self) -> int: ...
+    @property
+    def kinds(self) -> list[str]: ...
+    def arrays(self) -> tuple[_F64, _F64, _F64]: ...
+
 class Controller:
     def __init__(
         self,
@@ -565,12 +591,12 @@ class Controller:
     def step(
         self,
         t_s: float,
-        q: Sequence[float],
-        qd: Sequence[float],
+        q: npt.ArrayLike,
+        qd: npt.ArrayLike,
         *,
-        tau_ext: Sequence[float] | None = None,
-        vision: Sequence[tuple[float, Sequence[float]]] | None = None,
-        human: dict[str, Any] | None = None,
+        tau_ext: npt.ArrayLike | None = None,
+        vision: Sequence[tuple[float, npt.ArrayLike]] | None = None,
+        human: Human | Any | None = None,  # also lissom.controller.Human or its as_dict()
         new_plan: JointPlan | None = None,
         plan_t1_s: float | None = None,
         object_in_base: npt.ArrayLike | None = None,

@@ -51,6 +51,7 @@ import numpy.typing as npt
 
 from lissom import _native
 from lissom._native import ControllerCommand, JointPlan
+from lissom._native import Human as NativeHuman
 from lissom.collision import Margins, World
 from lissom.robot import Arm
 
@@ -60,6 +61,7 @@ __all__ = [
     "ControllerConfig",
     "Human",
     "JointPlan",
+    "NativeHuman",
     "Observation",
     "PlannerConfig",
 ]
@@ -187,6 +189,23 @@ class Human:
     ] = ()
     looking: bool | None = None
 
+    def native(self) -> NativeHuman:
+        """This person converted once into the controller's own form (:class:`NativeHuman`,
+        built from ``(k, 3)`` arrays): pass it as ``Observation.human`` for as many cycles as it
+        is the newest perception, and no cycle converts it again."""
+        caps = self.capsules
+        return NativeHuman(
+            self.t_s,
+            self.head,
+            self.gaze,
+            self.shoulder,
+            np.array([c[0] for c in caps], float).reshape(-1, 3),
+            np.array([c[1] for c in caps], float).reshape(-1, 3),
+            np.array([c[2] for c in caps], float),
+            [str(c[3]) if len(c) > 3 else "limb" for c in caps],
+            self.looking,
+        )
+
     def as_dict(self) -> dict:
         return {
             "t_s": self.t_s,
@@ -211,14 +230,16 @@ class Observation:
     """One cycle's input: time, measured joints, optional external torques, the object
     measurements ``(capture_t_s, [x, y, z])`` that arrived since the last cycle, the person,
     and optionally a new main trajectory to switch to at ``plan_t1_s`` (mode 3), with the object
-    position used to segment it into primitives."""
+    position used to segment it into primitives. ``human`` is a :class:`Human` or the same
+    person prebuilt from arrays (:class:`NativeHuman`, see :meth:`Human.native`); float64 numpy
+    arrays are read in place (no copy into lists)."""
 
     t_s: float
     q: npt.ArrayLike
     qd: npt.ArrayLike
     tau_ext: npt.ArrayLike | None = None
     vision: Sequence[tuple[float, npt.ArrayLike]] = field(default_factory=list)
-    human: Human | None = None
+    human: Human | NativeHuman | None = None
     new_plan: JointPlan | None = None
     plan_t1_s: float | None = None
     object_in_base: npt.ArrayLike | None = None
@@ -284,16 +305,18 @@ class Controller:
 
     def step(self, observation: Observation) -> ControllerCommand:
         o = observation
+        # The binding reads numpy arrays, the vision list and the Human in place: no Python
+        # conversion per cycle (the adapter's cost is part of the control cycle's budget).
         return self._native.step(
             o.t_s,
-            np.asarray(o.q, float).tolist(),
-            np.asarray(o.qd, float).tolist(),
-            tau_ext=None if o.tau_ext is None else np.asarray(o.tau_ext, float).tolist(),
-            vision=[(float(t), np.asarray(p, float).tolist()) for t, p in o.vision],
-            human=None if o.human is None else o.human.as_dict(),
+            o.q,
+            o.qd,
+            tau_ext=o.tau_ext,
+            vision=o.vision,
+            human=o.human,
             new_plan=o.new_plan,
             plan_t1_s=o.plan_t1_s,
-            object_in_base=None if o.object_in_base is None else np.asarray(o.object_in_base, float),
+            object_in_base=o.object_in_base,
         )
 
     def track(self, offset: npt.ArrayLike | None = None, stop_distance_m: float | None = None) -> None:
@@ -304,15 +327,13 @@ class Controller:
         """A jerk-limited rest-to-rest plan through joint-space waypoints (N, dofs)."""
         return self._native.plan_waypoints(np.asarray(waypoints, float), speed_fraction)
 
-    def replan(self, goal_q: npt.ArrayLike, human: Human | None = None) -> JointPlan:
+    def replan(self, goal_q: npt.ArrayLike, human: Human | NativeHuman | None = None) -> JointPlan:
         """A collision-free plan from the commanded state (which must be at rest) to ``goal_q``
         around the static obstacles and ``human`` (``None``: the person as last perceived),
         with the configured :class:`PlannerConfig`; send it as the next observation's
         ``new_plan``. Raises :class:`lissom.planner.PathPlanningError` subclasses when there
         is no path, :class:`lissom.InvalidInputError` for bad input or without a planner."""
-        return self._native.replan(
-            np.asarray(goal_q, float).tolist(), None if human is None else human.as_dict()
-        )
+        return self._native.replan(np.asarray(goal_q, float).tolist(), human)
 
     @property
     def has_planner(self) -> bool:

@@ -83,6 +83,18 @@ def test_metrics_have_the_issue_keys_and_baselines(report_dir: Path) -> None:
     assert [row[0] for row in m["comparison"]["rows"]] == [m["driver"], "raw_vision", "servo"]
 
 
+def test_metrics_report_the_rust_step_beside_the_whole_driver_step(report_dir: Path) -> None:
+    m = json.loads((report_dir / "metrics.json").read_text())
+    assert m["driver"] == "lissom"
+    step, cycle = m["controller_step_us"], m["cycle_us"]
+    assert set(step) == set(cycle) == {"p50", "p99", "p999", "max"}
+    assert 0 < step["p50"] <= step["p99"] <= step["max"]
+    # The Rust step is a part of the driver's step: below it at the median.
+    assert step["p50"] < cycle["p50"]
+    # A Python driver has no Rust step to report.
+    assert all(b.get("controller_step_us") is None for b in m["baselines"].values())
+
+
 def test_log_csv_has_the_columns(report_dir: Path) -> None:
     header = (report_dir / "log.csv").read_text().splitlines()[0].split(",")
     for col in (

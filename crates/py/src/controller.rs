@@ -11,15 +11,15 @@ use lissom_collision::{Arm, Pose};
 use lissom_controller::{
     BodyCapsule, CapsuleKind, CollisionClearance, Command, ControlPrimitive, Controller as RustController,
     ControllerConfig, EventKind, Human, JointTrajectory, Mode, Observation, PlanUpdate, Replanner, Status,
-    StopCondition, SupervisorState, Vec3, VisionMeasurement, DEFAULT_GRIPPER_LINKS,
+    StopCondition, SupervisorState, Vec3, VisionMeasurement, DEFAULT_GRIPPER_LINKS, MAX_BODY_CAPSULES,
 };
 use lissom_kinematics::Capsule;
 use lissom_planner::{
     PlannerReplanner, ReplanError, RrtConnect, RrtConnectConfig, TimingConfig, WaypointTiming,
 };
-use numpy::{PyArray1, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyDict, PyList, PyString};
 
 use crate::collision::{sweep_config, PyCollisionWorld};
 use crate::errors::invalid_input;
@@ -187,6 +187,11 @@ pub struct PyController {
     replanner: Option<PlannerReplanner<RrtConnect>>,
     /// The person as last perceived (the replanner plans around it).
     last_human: Option<Human>,
+    /// The observation's vectors, reused every cycle: a steady stream of them allocates nothing.
+    q_buf: Vec<f64>,
+    qd_buf: Vec<f64>,
+    tau_buf: Vec<f64>,
+    vision_buf: Vec<VisionMeasurement>,
 }
 
 fn replan_error(py: Python<'_>, e: &ReplanError) -> PyErr {
@@ -222,41 +227,110 @@ fn check_positive(py: Python<'_>, field: &str, value: f64, allow_zero: bool) -> 
     ))
 }
 
+/// `obj` into `buf` (cleared first; its capacity is kept, so a steady stream of same-length
+/// vectors allocates nothing): a float64 numpy array is read in place, anything else as a
+/// sequence of numbers. Lengths are not checked here: a wrong one is the controller's
+/// `fault_observation_shape`, its documented answer.
+fn read_joint_vector(
+    py: Python<'_>,
+    field: &str,
+    obj: &Bound<'_, PyAny>,
+    buf: &mut Vec<f64>,
+) -> PyResult<()> {
+    buf.clear();
+    if let Ok(array) = obj.cast::<PyArray1<f64>>() {
+        let view = array.readonly();
+        match view.as_slice() {
+            Ok(slice) => buf.extend_from_slice(slice),
+            Err(_) => buf.extend(view.as_array().iter().copied()),
+        }
+        return Ok(());
+    }
+    let v: Vec<f64> =
+        obj.extract().map_err(|_| invalid(py, field, format!("{field} must be a sequence of numbers")))?;
+    buf.extend_from_slice(&v);
+    Ok(())
+}
+
+/// A 3-vector: a float64 numpy array of shape (3,) read in place (the per-cycle path), else
+/// through `read_vec3` (any array-like). Non-finite entries raise `InvalidInputError` either way.
+fn read_point(py: Python<'_>, field: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec3> {
+    if let Ok(array) = obj.cast::<PyArray1<f64>>() {
+        let view = array.readonly();
+        if let Ok(&[x, y, z]) = view.as_slice() {
+            for (i, v) in [x, y, z].into_iter().enumerate() {
+                if !v.is_finite() {
+                    return Err(invalid_input(
+                        py,
+                        format!("{field}[{i}] = {v} is not finite"),
+                        Some(field),
+                        Some(i),
+                        Some(v),
+                    ));
+                }
+            }
+            return Ok(Vec3::new(x, y, z));
+        }
+    }
+    read_vec3(py, field, obj)
+}
+
+fn capsule_kind(py: Python<'_>, field: &str, name: &str) -> PyResult<CapsuleKind> {
+    match name {
+        "limb" => Ok(CapsuleKind::Limb),
+        "body" => Ok(CapsuleKind::Body),
+        "offering" => Ok(CapsuleKind::Offering),
+        other => Err(invalid(
+            py,
+            field,
+            format!("{field}: capsule kind must be 'limb', 'body' or 'offering', got {other:?}"),
+        )),
+    }
+}
+
+/// The person from a `lissom.controller.Human` (read by attribute), a dict with the same keys
+/// (`Human.as_dict()`), or a prebuilt `_native.Human` (copied: no conversion at all).
 fn read_human(py: Python<'_>, d: &Bound<'_, PyAny>) -> PyResult<Human> {
-    let get = |key: &str| -> PyResult<Bound<'_, PyAny>> {
-        d.get_item(key).map_err(|_| invalid(py, "human", format!("human needs the key {key:?}")))
+    if let Ok(native) = d.cast::<PyHuman>() {
+        return Ok(native.borrow().inner);
+    }
+    let is_dict = d.is_instance_of::<PyDict>();
+    let get = |key: &str| -> PyResult<Option<Bound<'_, PyAny>>> {
+        if is_dict {
+            Ok(d.get_item(key).ok())
+        } else {
+            Ok(d.getattr(key).ok())
+        }
+    };
+    let need = |key: &str| -> PyResult<Bound<'_, PyAny>> {
+        get(key)?.ok_or_else(|| invalid(py, "human", format!("human needs the key {key:?}")))
     };
     let mut h = Human::new(
-        get("t_s")?
+        need("t_s")?
             .extract()
             .map_err(|_| invalid(py, "human.t_s", "human['t_s'] must be a number".into()))?,
-        read_vec3(py, "human.head", &get("head")?)?,
-        read_vec3(py, "human.gaze", &get("gaze")?)?,
-        read_vec3(py, "human.shoulder", &get("shoulder")?)?,
+        read_point(py, "human.head", &need("head")?)?,
+        read_point(py, "human.gaze", &need("gaze")?)?,
+        read_point(py, "human.shoulder", &need("shoulder")?)?,
     );
-    if let Ok(l) = d.get_item("looking") {
+    if let Some(l) = get("looking")? {
         h.looking = l.extract::<Option<bool>>()?;
     }
-    if let Ok(caps) = d.get_item("capsules") {
+    if let Some(caps) = get("capsules")? {
         for c in caps.try_iter()? {
             let c = c?;
-            let a = read_vec3(py, "human.capsules.a", &c.get_item(0)?)?;
-            let b = read_vec3(py, "human.capsules.b", &c.get_item(1)?)?;
+            let a = read_point(py, "human.capsules.a", &c.get_item(0)?)?;
+            let b = read_point(py, "human.capsules.b", &c.get_item(1)?)?;
             let radius_m: f64 = c.get_item(2)?.extract()?;
             // An optional fourth item names the capsule's kind (limb by default).
             let kind = match c.len().unwrap_or(3) {
-                n if n >= 4 => match c.get_item(3)?.extract::<String>()?.as_str() {
-                    "limb" => CapsuleKind::Limb,
-                    "body" => CapsuleKind::Body,
-                    "offering" => CapsuleKind::Offering,
-                    other => {
-                        return Err(invalid(
-                            py,
-                            "human.capsules.kind",
-                            format!("capsule kind must be 'limb', 'body' or 'offering', got {other:?}"),
-                        ))
-                    }
-                },
+                n if n >= 4 => {
+                    let item = c.get_item(3)?;
+                    let name = item.cast::<PyString>().map_err(|_| {
+                        invalid(py, "human.capsules.kind", "a capsule's kind must be a str".into())
+                    })?;
+                    capsule_kind(py, "human.capsules.kind", name.to_str()?)?
+                }
                 _ => CapsuleKind::Limb,
             };
             if !h.push_capsule_of(BodyCapsule { a_in_base_m: a, b_in_base_m: b, radius_m }, kind) {
@@ -266,6 +340,175 @@ fn read_human(py: Python<'_>, d: &Bound<'_, PyAny>) -> PyResult<Human> {
     }
     Ok(h)
 }
+
+/// `(k, 3)` float array `field`: its rows, `k` checked against `rows` when given.
+fn read_rows(
+    py: Python<'_>,
+    field: &str,
+    obj: &Bound<'_, PyAny>,
+    rows: Option<usize>,
+    out: &mut [Vec3; MAX_BODY_CAPSULES],
+) -> PyResult<usize> {
+    let array: numpy::PyArrayLike2<'_, f64, numpy::AllowTypeChange> = obj
+        .extract()
+        .map_err(|e| invalid(py, field, format!("{field} must be a (k, 3) array of numbers: {e}")))?;
+    let view = array.as_array();
+    let (k, cols) = view.dim();
+    if cols != 3 || rows.is_some_and(|r| r != k) {
+        let want = rows.map_or("k".to_string(), |r| r.to_string());
+        return Err(invalid_input(
+            py,
+            format!("{field} must have shape ({want}, 3), got shape ({k}, {cols})"),
+            Some(field),
+            None,
+            Some(if cols != 3 { cols as f64 } else { k as f64 }),
+        ));
+    }
+    if k > MAX_BODY_CAPSULES {
+        return Err(invalid_input(
+            py,
+            format!("{field} has {k} capsules, at most {MAX_BODY_CAPSULES}"),
+            Some(field),
+            None,
+            Some(k as f64),
+        ));
+    }
+    for (i, row) in view.rows().into_iter().enumerate() {
+        for (j, &x) in row.iter().enumerate() {
+            if !x.is_finite() {
+                return Err(invalid_input(
+                    py,
+                    format!("{field}[{i}, {j}] = {x} is not finite"),
+                    Some(field),
+                    Some(i),
+                    Some(x),
+                ));
+            }
+        }
+        out[i] = Vec3::new(row[0], row[1], row[2]);
+    }
+    Ok(k)
+}
+
+/// The person in the robot base frame, converted once from arrays: capsule ends `a`, `b`
+/// (`(k, 3)`), `radius_m` (`(k,)`) and `kinds` (`k` names, all `"limb"` when `None`). Pass it
+/// as `Controller.step(human=...)` for as many cycles as it stays the newest perception.
+#[pyclass(module = "lissom._native", name = "Human", frozen)]
+pub struct PyHuman {
+    inner: Human,
+}
+
+#[pymethods]
+impl PyHuman {
+    #[new]
+    #[pyo3(signature = (t_s, head, gaze, shoulder, a, b, radius_m, kinds=None, looking=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        t_s: f64,
+        head: &Bound<'_, PyAny>,
+        gaze: &Bound<'_, PyAny>,
+        shoulder: &Bound<'_, PyAny>,
+        a: &Bound<'_, PyAny>,
+        b: &Bound<'_, PyAny>,
+        radius_m: &Bound<'_, PyAny>,
+        kinds: Option<&Bound<'_, PyAny>>,
+        looking: Option<bool>,
+    ) -> PyResult<Self> {
+        let mut h = Human::new(
+            t_s,
+            read_point(py, "human.head", head)?,
+            read_point(py, "human.gaze", gaze)?,
+            read_point(py, "human.shoulder", shoulder)?,
+        );
+        h.looking = looking;
+        let mut ends_a = [Vec3::zeros(); MAX_BODY_CAPSULES];
+        let mut ends_b = [Vec3::zeros(); MAX_BODY_CAPSULES];
+        let k = read_rows(py, "human.a", a, None, &mut ends_a)?;
+        read_rows(py, "human.b", b, Some(k), &mut ends_b)?;
+        let radius: numpy::PyArrayLike1<'_, f64, numpy::AllowTypeChange> =
+            radius_m.extract().map_err(|e| {
+                invalid(py, "human.radius_m", format!("human.radius_m must be a (k,) array: {e}"))
+            })?;
+        let radius = radius.as_array();
+        if radius.len() != k {
+            return Err(invalid_input(
+                py,
+                format!("human.radius_m must have shape ({k},), got shape {:?}", radius.shape()),
+                Some("human.radius_m"),
+                None,
+                Some(radius.len() as f64),
+            ));
+        }
+        let mut kind_of = [CapsuleKind::Limb; MAX_BODY_CAPSULES];
+        if let Some(kinds) = kinds.filter(|k| !k.is_none()) {
+            let names: Vec<String> = kinds
+                .extract()
+                .map_err(|_| invalid(py, "human.kinds", "human.kinds must be a sequence of str".into()))?;
+            if names.len() != k {
+                return Err(invalid_input(
+                    py,
+                    format!("human.kinds must have {k} entries, got {}", names.len()),
+                    Some("human.kinds"),
+                    None,
+                    Some(names.len() as f64),
+                ));
+            }
+            for (dst, name) in kind_of.iter_mut().zip(&names) {
+                *dst = capsule_kind(py, "human.kinds", name)?;
+            }
+        }
+        for i in 0..k {
+            let capsule = BodyCapsule { a_in_base_m: ends_a[i], b_in_base_m: ends_b[i], radius_m: radius[i] };
+            h.push_capsule_of(capsule, kind_of[i]);
+        }
+        Ok(Self { inner: h })
+    }
+
+    /// Capture time [s].
+    #[getter]
+    fn t_s(&self) -> f64 {
+        self.inner.t_s
+    }
+
+    /// Number of capsules.
+    #[getter]
+    fn n_capsules(&self) -> usize {
+        self.inner.n_capsules
+    }
+
+    /// Capsule ends `a`, `b` (`(k, 3)`) and radii (`(k,)`), as given.
+    fn arrays<'py>(&self, py: Python<'py>) -> ArrayTriple2<'py> {
+        let body = self.inner.body();
+        let rows = |end: fn(&BodyCapsule) -> &Vec3| -> Vec<Vec<f64>> {
+            body.iter().map(|c| end(c).iter().copied().collect()).collect()
+        };
+        let a = rows(|c| &c.a_in_base_m);
+        let b = rows(|c| &c.b_in_base_m);
+        let r: Vec<f64> = body.iter().map(|c| c.radius_m).collect();
+        (
+            PyArray2::from_vec2(py, &a).unwrap_or_else(|_| PyArray2::zeros(py, (0, 3), false)),
+            PyArray2::from_vec2(py, &b).unwrap_or_else(|_| PyArray2::zeros(py, (0, 3), false)),
+            PyArray1::from_vec(py, r),
+        )
+    }
+
+    /// The capsules' kinds, in order.
+    #[getter]
+    fn kinds(&self) -> Vec<&'static str> {
+        self.inner
+            .capsule_kinds()
+            .iter()
+            .map(|k| match k {
+                CapsuleKind::Limb => "limb",
+                CapsuleKind::Body => "body",
+                CapsuleKind::Offering => "offering",
+            })
+            .collect()
+    }
+}
+
+type ArrayTriple2<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>);
 
 #[pymethods]
 impl PyController {
@@ -382,6 +625,10 @@ impl PyController {
             dofs: n,
             replanner: None,
             last_human: None,
+            q_buf: Vec::with_capacity(n),
+            qd_buf: Vec::with_capacity(n),
+            tau_buf: Vec::with_capacity(n),
+            vision_buf: Vec::new(),
         })
     }
 
@@ -454,18 +701,32 @@ impl PyController {
         let n = self.dofs;
         // Non-finite values pass through on purpose: the controller's fault handling is the
         // documented answer to them (a safe stop with a status code), not a Python exception.
-        let q: Vec<f64> =
-            q.extract().map_err(|_| invalid(py, "q", "q must be a sequence of numbers".into()))?;
-        let qd: Vec<f64> =
-            qd.extract().map_err(|_| invalid(py, "qd", "qd must be a sequence of numbers".into()))?;
-        let tau: Option<Vec<f64>> = tau_ext.map(|t| t.extract()).transpose()?;
-        let mut measurements = Vec::new();
+        read_joint_vector(py, "q", q, &mut self.q_buf)?;
+        read_joint_vector(py, "qd", qd, &mut self.qd_buf)?;
+        let has_tau = match tau_ext {
+            Some(t) if !t.is_none() => {
+                read_joint_vector(py, "tau_ext", t, &mut self.tau_buf)?;
+                true
+            }
+            _ => false,
+        };
+        self.vision_buf.clear();
         if let Some(v) = vision {
             for m in v.try_iter()? {
-                let (t, p): (f64, [f64; 3]) = m?.extract().map_err(|_| {
-                    invalid(py, "vision", "vision must be a list of (t_s, [x, y, z]) measurements".into())
-                })?;
-                measurements.push(VisionMeasurement { t_s: t, object_in_base_m: Vec3::from(p) });
+                let m = m?;
+                let bad =
+                    || invalid(py, "vision", "vision must be a list of (t_s, [x, y, z]) measurements".into());
+                // Items by index: tuples and lists alike, as the old tuple extraction did not.
+                let t: f64 = m.get_item(0).and_then(|t| t.extract()).map_err(|_| bad())?;
+                let p = m.get_item(1).map_err(|_| bad())?;
+                let p = match p.cast::<PyArray1<f64>>() {
+                    Ok(a) => match a.readonly().as_slice() {
+                        Ok(&[x, y, z]) => Vec3::new(x, y, z),
+                        _ => return Err(bad()),
+                    },
+                    Err(_) => Vec3::from(p.extract::<[f64; 3]>().map_err(|_| bad())?),
+                };
+                self.vision_buf.push(VisionMeasurement { t_s: t, object_in_base_m: p });
             }
         }
         let human = match human {
@@ -486,10 +747,10 @@ impl PyController {
         });
         let obs = Observation {
             t_s,
-            q_rad: &q,
-            qd_rad_s: &qd,
-            tau_ext_n_m: tau.as_deref(),
-            vision: &measurements,
+            q_rad: &self.q_buf,
+            qd_rad_s: &self.qd_buf,
+            tau_ext_n_m: has_tau.then_some(self.tau_buf.as_slice()),
+            vision: &self.vision_buf,
             human: human.as_ref(),
             new_plan: plan,
         };
@@ -759,5 +1020,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyController>()?;
     m.add_class::<PyCommand>()?;
     m.add_class::<PyJointPlan>()?;
+    m.add_class::<PyHuman>()?;
     Ok(())
 }

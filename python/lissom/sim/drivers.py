@@ -117,6 +117,8 @@ class Command:
     primitive: str
     target_estimate: F64 | None = None
     events: list[tuple[str, str]] = field(default_factory=list)
+    controller_step_ns: int | None = None
+    """Time inside the Rust ``Controller::step`` this cycle [ns]; None for Python drivers."""
 
 
 class Driver(Protocol):
@@ -1093,6 +1095,7 @@ class ControllerDriver:
             primitive=self.phase,
             target_estimate=target,
             events=events,
+            controller_step_ns=cmd.step_ns,
         )
 
     def _translate_events(self, t_s: float, cmd: ControllerCommand) -> list[tuple[str, str]]:

@@ -115,6 +115,14 @@ def _percentiles_us(cycle_ns: F64) -> dict[str, float]:
     }
 
 
+def _controller_step_us(result: RunResult) -> dict[str, float] | None:
+    ns = result.controller_step_ns
+    if ns is None:
+        return None
+    ns = ns[~np.isnan(ns)]
+    return _percentiles_us(ns) if len(ns) else None
+
+
 def metrics(result: RunResult) -> dict[str, Any]:
     """The metrics of one run (see the module docs)."""
     log = result.log
@@ -173,6 +181,9 @@ def metrics(result: RunResult) -> dict[str, Any]:
         # The same steps in CPU time of the simulating thread: without the time the OS gave to
         # other processes meanwhile (the wall-clock spikes on a loaded machine).
         "cycle_cpu_us": _percentiles_us(result.cycle_cpu_ns),
+        # The Rust controller's own share of each driver step (``cycle_us``): the time inside
+        # ``Controller::step``, without the Python around it; None for Python drivers.
+        "controller_step_us": _controller_step_us(result),
         "tracking_error_m": tracking,
         "raw_measurement_error_m": {"rms": clean(rms(raw_err))},
         "tool_tracking_error_m": {"rms": clean(rms(tool_err))},

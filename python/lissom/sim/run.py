@@ -97,6 +97,9 @@ class RunResult:
     limits: dict[str, F64]
     video: VideoFrames | None
     scene: Scene
+    controller_step_ns: F64 | None = None
+    """Per cycle, the time inside the Rust ``Controller::step`` [ns] (NaN where the driver
+    reported none); ``None`` when no cycle did (a Python driver)."""
 
 
 def _to_arm(p: F64) -> F64:
@@ -239,6 +242,7 @@ def simulate(
     )
     cycle_ns = np.zeros(n_cycles)
     cycle_cpu_ns = np.zeros(n_cycles)
+    controller_step_ns = np.full(n_cycles, np.nan)
     video = VideoFrames() if record_video else None
     video_period_s = 1.0 / run.video_fps
     next_video_s = 0.0
@@ -467,6 +471,8 @@ def simulate(
         log_grasped[k] = grasped
         log_contact[k] = contact_in_cycle
         log_events.append(";".join(row_events))
+        if cmd.controller_step_ns is not None:
+            controller_step_ns[k] = cmd.controller_step_ns
         k_last = k
 
         if video is not None and t + 1e-9 >= next_video_s:
@@ -541,6 +547,7 @@ def simulate(
         limits=limits,
         video=video,
         scene=scene,
+        controller_step_ns=None if np.isnan(controller_step_ns[:n]).all() else controller_step_ns[:n],
     )
 
 
