@@ -17,6 +17,9 @@ Runs the default hand-over scenario (``lissom handover`` without ``--scenario``:
   driver's step (task logic, observation and command dataclasses); ``simulation`` is the rest
   of the cycle (person, camera, physics substeps, grasp check, log), the time between two driver
   steps less the driver step;
+* the same instrumented run with the conversions ``Controller.step`` made before the binding
+  read arrays in place (every vector through ``.tolist()``, the person through
+  ``Human.as_dict()``), for the adapter's cost side by side with today's;
 * MuJoCo alone: the same number of ``mj_step`` calls on the same scene, for reference;
 * Ruckig: ``Ruckig(7, 0.01).calculate`` on random 7-DoF states (non-zero start and target
   velocities and accelerations, LWR-IV-like limits), timed with ``perf_counter_ns`` around the
@@ -76,7 +79,7 @@ class TimedDriver:
     """The ``lissom`` driver with timing wrappers around the adapter's parts (see the module
     docs). Times are per driver step, in ns."""
 
-    def __init__(self, cycle_s: float) -> None:
+    def __init__(self, cycle_s: float, *, old_conversion: bool = False) -> None:
         self.inner = ControllerDriver(lwr4(), cycle_s=cycle_s, tcp_from_flange_m=TCP_FROM_FLANGE_M)
         self.name = self.inner.name
         self.q_home = self.inner.q_home
@@ -88,6 +91,8 @@ class TimedDriver:
         human, translate = self.inner._human, self.inner._translate_events
         ctl = self.inner.controller
         ctl_step = ctl.step
+        if old_conversion:
+            ctl_step = lambda o: _old_step(ctl, o)  # noqa: E731
 
         def timed_human(obs: Observation) -> Any:
             t0 = clock()
@@ -126,6 +131,21 @@ class TimedDriver:
         adapter = p["human"] + (p["call"] - p["native"]) + p["events"]
         self.rows.append((whole, driver, p["native"], adapter, driver - p["native"] - adapter))
         return cmd
+
+
+def _old_step(ctl: lc.Controller, o: lc.Observation) -> lc.ControllerCommand:
+    """``Controller.step`` as it was before the binding read arrays in place."""
+    return ctl._native.step(
+        o.t_s,
+        np.asarray(o.q, float).tolist(),
+        np.asarray(o.qd, float).tolist(),
+        tau_ext=None if o.tau_ext is None else np.asarray(o.tau_ext, float).tolist(),
+        vision=[(float(t), np.asarray(p, float).tolist()) for t, p in o.vision],
+        human=None if o.human is None else o.human.as_dict(),  # type: ignore[union-attr]
+        new_plan=o.new_plan,
+        plan_t1_s=o.plan_t1_s,
+        object_in_base=None if o.object_in_base is None else np.asarray(o.object_in_base, float),
+    )
 
 
 def ruckig_times(n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
@@ -199,6 +219,8 @@ def main() -> None:
         upd.append(u)
     timed = TimedDriver(run.control_cycle_s)
     instrumented = simulate(scenario, timed)
+    timed_old = TimedDriver(run.control_cycle_s, old_conversion=True)
+    instrumented_old = simulate(scenario, timed_old)
     mujoco_s = mujoco_alone_s(plain[-1], len(plain[-1].cycle_ns), substeps)
     load_after = os.getloadavg()[0]
 
@@ -210,7 +232,8 @@ def main() -> None:
     rtf = np.array([r.simulated_s / r.wall_s for r in plain])
     rtf_cpu = np.array([r.simulated_s / r.cpu_s for r in plain])
     mujoco_rtf = plain[-1].simulated_s / mujoco_s
-    outcomes = sorted({(r.outcome, r.handover_time_s) for r in plain + [instrumented]})
+    outcomes = sorted({(r.outcome, r.handover_time_s) for r in plain + [instrumented, instrumented_old]})
+    adapter_old = np.array(timed_old.rows[1:], float)[:, 3]
 
     s50, s99, s999 = q(step_ns)
     c50, c99, c999 = q(calc_ns)
@@ -236,6 +259,7 @@ def main() -> None:
     for name, x in [
         ("native `Controller::step`", nat),
         ("Python adapter around it", adapter),
+        ("  the same with the former conversions (tolist, as_dict)", adapter_old),
         ("rest of the driver step (task layer)", task),
         ("driver step (`cycle_us`)", driver),
         ("rest of the simulation", simulation),

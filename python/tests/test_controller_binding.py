@@ -89,9 +89,12 @@ def test_array_binding_gives_the_old_paths_commands_on_a_seeded_sequence() -> No
         vision = []
         if k % 5 == 0:
             p = np.array([-0.55 + 0.1 * np.cos(0.8 * t), -0.1, 0.5]) + rng.normal(0.0, 0.004, 3)
-            # Positions as arrays and as lists: both forms are read.
-            vision = [(t - 0.04, p if k % 10 else p.tolist())]
+            # Positions as float64 arrays, lists and float32 arrays: all forms are read.
+            vision = [(t - 0.04, [p, p.tolist(), p.astype(np.float32)][k % 3])]
         h = person(t, rng)
+        if k % 4 == 1:
+            # Capsules as lists, not tuples (read through the generic sequence path).
+            h.capsules = [list(c) for c in h.capsules]
         tau = rng.normal(0.0, 1.0, 7)
         # q as a non-contiguous view every third cycle (read through the strided path).
         q_in = np.repeat(q, 2)[::2] if k % 3 == 0 else q

@@ -17,9 +17,9 @@ use lissom_kinematics::Capsule;
 use lissom_planner::{
     PlannerReplanner, ReplanError, RrtConnect, RrtConnectConfig, TimingConfig, WaypointTiming,
 };
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyString};
+use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 
 use crate::collision::{sweep_config, PyCollisionWorld};
 use crate::errors::invalid_input;
@@ -239,11 +239,7 @@ fn read_joint_vector(
 ) -> PyResult<()> {
     buf.clear();
     if let Ok(array) = obj.cast::<PyArray1<f64>>() {
-        let view = array.readonly();
-        match view.as_slice() {
-            Ok(slice) => buf.extend_from_slice(slice),
-            Err(_) => buf.extend(view.as_array().iter().copied()),
-        }
+        buf.extend((0..array.shape()[0]).map(|i| element(array, i)));
         return Ok(());
     }
     let v: Vec<f64> =
@@ -255,24 +251,32 @@ fn read_joint_vector(
 /// A 3-vector: a float64 numpy array of shape (3,) read in place (the per-cycle path), else
 /// through `read_vec3` (any array-like). Non-finite entries raise `InvalidInputError` either way.
 fn read_point(py: Python<'_>, field: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec3> {
-    if let Ok(array) = obj.cast::<PyArray1<f64>>() {
-        let view = array.readonly();
-        if let Ok(&[x, y, z]) = view.as_slice() {
-            for (i, v) in [x, y, z].into_iter().enumerate() {
-                if !v.is_finite() {
-                    return Err(invalid_input(
-                        py,
-                        format!("{field}[{i}] = {v} is not finite"),
-                        Some(field),
-                        Some(i),
-                        Some(v),
-                    ));
-                }
-            }
-            return Ok(Vec3::new(x, y, z));
+    let Some(p) = array_point(obj) else { return read_vec3(py, field, obj) };
+    for (i, v) in p.into_iter().enumerate() {
+        if !v.is_finite() {
+            return Err(invalid_input(
+                py,
+                format!("{field}[{i}] = {v} is not finite"),
+                Some(field),
+                Some(i),
+                Some(v),
+            ));
         }
     }
-    read_vec3(py, field, obj)
+    Ok(Vec3::from(p))
+}
+
+/// Entry `i` of a 1-D float64 array, by its strides. A copy of one element through
+/// `get_owned` skips numpy's borrow tracking, which costs more than the copy for the dozen
+/// small vectors of every cycle (nothing can write the array while the GIL is held here).
+fn element(array: &Bound<'_, PyArray1<f64>>, i: usize) -> f64 {
+    array.get_owned([i]).unwrap_or(f64::NAN)
+}
+
+/// `obj` as `[x, y, z]` when it is a float64 numpy array of shape (3,).
+fn array_point(obj: &Bound<'_, PyAny>) -> Option<[f64; 3]> {
+    let array = obj.cast::<PyArray1<f64>>().ok()?;
+    (array.shape()[0] == 3).then(|| [0, 1, 2].map(|i| element(array, i)))
 }
 
 fn capsule_kind(py: Python<'_>, field: &str, name: &str) -> PyResult<CapsuleKind> {
@@ -319,13 +323,23 @@ fn read_human(py: Python<'_>, d: &Bound<'_, PyAny>) -> PyResult<Human> {
     if let Some(caps) = get("capsules")? {
         for c in caps.try_iter()? {
             let c = c?;
-            let a = read_point(py, "human.capsules.a", &c.get_item(0)?)?;
-            let b = read_point(py, "human.capsules.b", &c.get_item(1)?)?;
-            let radius_m: f64 = c.get_item(2)?.extract()?;
+            // Tuples (what Human holds) by direct indexing, other sequences generically.
+            let tuple = c.cast::<PyTuple>().ok();
+            let item = |i: usize| match tuple {
+                Some(t) => t.get_item(i),
+                None => c.get_item(i),
+            };
+            let a = read_point(py, "human.capsules.a", &item(0)?)?;
+            let b = read_point(py, "human.capsules.b", &item(1)?)?;
+            let radius_m: f64 = item(2)?.extract()?;
             // An optional fourth item names the capsule's kind (limb by default).
-            let kind = match c.len().unwrap_or(3) {
+            let len = match tuple {
+                Some(t) => t.len(),
+                None => c.len().unwrap_or(3),
+            };
+            let kind = match len {
                 n if n >= 4 => {
-                    let item = c.get_item(3)?;
+                    let item = item(3)?;
                     let name = item.cast::<PyString>().map_err(|_| {
                         invalid(py, "human.capsules.kind", "a capsule's kind must be a str".into())
                     })?;
@@ -719,12 +733,9 @@ impl PyController {
                 // Items by index: tuples and lists alike, as the old tuple extraction did not.
                 let t: f64 = m.get_item(0).and_then(|t| t.extract()).map_err(|_| bad())?;
                 let p = m.get_item(1).map_err(|_| bad())?;
-                let p = match p.cast::<PyArray1<f64>>() {
-                    Ok(a) => match a.readonly().as_slice() {
-                        Ok(&[x, y, z]) => Vec3::new(x, y, z),
-                        _ => return Err(bad()),
-                    },
-                    Err(_) => Vec3::from(p.extract::<[f64; 3]>().map_err(|_| bad())?),
+                let p = match array_point(&p) {
+                    Some(xyz) => Vec3::from(xyz),
+                    None => Vec3::from(p.extract::<[f64; 3]>().map_err(|_| bad())?),
                 };
                 self.vision_buf.push(VisionMeasurement { t_s: t, object_in_base_m: p });
             }
