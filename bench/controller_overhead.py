@@ -9,7 +9,8 @@ Runs the default hand-over scenario (``lissom handover`` without ``--scenario``:
 * ``--runs`` plain runs for the real-time factor (simulated seconds per wall second of
   :func:`lissom.sim.run.simulate`, and per CPU second of the simulating thread, which leaves out
   the time the OS gave to other processes on this shared machine);
-* one instrumented run for the per-cycle split (timing wrappers add about 1 us per cycle):
+* ``--split-runs`` instrumented runs for the per-cycle split (timing wrappers add about 1 us
+  per cycle):
   ``native_step`` is ``ControllerCommand.step_ns`` (``Instant`` around ``Controller::step`` in the
   binding); ``adapter`` is the Python around it: the person's conversion
   (``ControllerDriver._human``), the ``lissom.controller.Controller.step`` call less the native
@@ -17,7 +18,7 @@ Runs the default hand-over scenario (``lissom handover`` without ``--scenario``:
   driver's step (task logic, observation and command dataclasses); ``simulation`` is the rest
   of the cycle (person, camera, physics substeps, grasp check, log), the time between two driver
   steps less the driver step;
-* the same instrumented run with the conversions ``Controller.step`` made before the binding
+* as many instrumented runs, alternating with those, with the conversions ``Controller.step`` made before the binding
   read arrays in place (every vector through ``.tolist()``, the person through
   ``Human.as_dict()``), for the adapter's cost side by side with today's;
 * MuJoCo alone: the same number of ``mj_step`` calls on the same scene, for reference;
@@ -30,7 +31,7 @@ Runs the default hand-over scenario (``lissom handover`` without ``--scenario``:
 Writes ``DIR/{setup.md,summary.md}`` (DIR defaults to bench/runs/<date>-controller-step) and
 prints the summary.
 
-    .venv/bin/python bench/controller_overhead.py --runs 5 --ruckig 20000
+    .venv/bin/python bench/controller_overhead.py --runs 5 --ruckig 20000 --split-runs 2
 """
 
 from __future__ import annotations
@@ -196,6 +197,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=5, help="plain simulations for the real-time factor")
     ap.add_argument("--ruckig", type=int, default=20000, help="Ruckig calculate calls in all")
+    ap.add_argument("--split-runs", type=int, default=2, help="instrumented runs of each conversion")
     ap.add_argument("--out", type=Path, default=None)
     args = ap.parse_args()
     out = args.out or ROOT / "bench" / "runs" / f"{dt.date.today().isoformat()}-controller-step"
@@ -217,23 +219,28 @@ def main() -> None:
         c, u = ruckig_times(chunk, rng)
         calc.append(c)
         upd.append(u)
-    timed = TimedDriver(run.control_cycle_s)
-    instrumented = simulate(scenario, timed)
-    timed_old = TimedDriver(run.control_cycle_s, old_conversion=True)
-    instrumented_old = simulate(scenario, timed_old)
+    # New and former conversions alternate, so that load from other processes hits both alike.
+    split_rows: list[tuple[int, int, int, int, int]] = []
+    old_rows: list[tuple[int, int, int, int, int]] = []
+    instrumented = []
+    for _ in range(args.split_runs):
+        for old, rows_out in ((False, split_rows), (True, old_rows)):
+            timed = TimedDriver(run.control_cycle_s, old_conversion=old)
+            instrumented.append(simulate(scenario, timed))
+            rows_out.extend(timed.rows[1:])  # the first cycle has no previous one
     mujoco_s = mujoco_alone_s(plain[-1], len(plain[-1].cycle_ns), substeps)
     load_after = os.getloadavg()[0]
 
     step_ns = np.concatenate(native)
     calc_ns, upd_ns = np.concatenate(calc), np.concatenate(upd)
-    rows = np.array(timed.rows[1:], float)  # the first cycle has no previous one
+    rows = np.array(split_rows, float)
     whole, driver, nat, adapter, task = rows.T
     simulation = whole - driver
     rtf = np.array([r.simulated_s / r.wall_s for r in plain])
     rtf_cpu = np.array([r.simulated_s / r.cpu_s for r in plain])
     mujoco_rtf = plain[-1].simulated_s / mujoco_s
-    outcomes = sorted({(r.outcome, r.handover_time_s) for r in plain + [instrumented, instrumented_old]})
-    adapter_old = np.array(timed_old.rows[1:], float)[:, 3]
+    outcomes = sorted({(r.outcome, r.handover_time_s) for r in plain + instrumented})
+    adapter_old = np.array(old_rows, float)[:, 3]
 
     s50, s99, s999 = q(step_ns)
     c50, c99, c999 = q(calc_ns)
@@ -251,7 +258,7 @@ def main() -> None:
         f"| simulated s / CPU s of the thread | {rtf_cpu.min():.1f} | {np.median(rtf_cpu):.1f} | {rtf_cpu.max():.1f} |",
         f"| MuJoCo alone (bare `mj_step`, same scene and step count) | | {mujoco_rtf:.1f} | |",
         "",
-        f"## Per-cycle split (instrumented run, {len(rows)} cycles) [us]",
+        f"## Per-cycle split ({args.split_runs} instrumented runs, {len(rows)} cycles) [us]",
         "",
         "| part | p50 | p99 | p99.9 | mean |",
         "|---|---|---|---|---|",
@@ -292,7 +299,7 @@ def main() -> None:
         f"lissom {lissom.__version__}, ruckig {getattr(ruckig, '__version__', 'unknown')}",
         f"- git: {_git()}",
         "- build: `make build` (`maturin develop --release`)",
-        f"- command: `nice .venv/bin/python bench/controller_overhead.py --runs {args.runs} --ruckig {args.ruckig}`",
+        f"- command: `nice .venv/bin/python bench/controller_overhead.py --runs {args.runs} --ruckig {args.ruckig} --split-runs {args.split_runs}`",
         "- scenario: `lissom.sim.scenario.Scenario()` (the default of `lissom handover`), driver `lissom`",
     ]
     (out / "setup.md").write_text("\n".join(setup) + "\n")
