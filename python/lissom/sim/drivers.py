@@ -123,6 +123,8 @@ class Command:
     """The combined cost (the paper's cost maps) at the tool [0, 1]."""
     separation_slack_m: float = math.inf
     """Speed and separation monitoring's slack beyond the protective distance [m]."""
+    controller_step_ns: int | None = None
+    """Time inside the Rust ``Controller::step`` this cycle [ns]; None for Python drivers."""
 
 
 class Driver(Protocol):

@@ -34,7 +34,7 @@ from lissom.sim.geometry import norm
 from lissom.sim.grasp import GraspGeometry
 
 if TYPE_CHECKING:
-    from lissom.controller import ControllerCommand, Human, JointPlan
+    from lissom.controller import ControllerCommand, JointPlan, NativeHuman
 
 __all__ = ["ControllerDriver", "TaskPhase"]
 
@@ -147,8 +147,9 @@ class ControllerDriver:
         self.last_step_t_s = -math.inf
         self.at_rest = True
         """Whether the last command was at rest (plans start from rest)."""
-        self.human_now: Human | None = None
-        self._capsule_rows: dict[bytes, list[tuple[int, float, str]]] = {}
+        self.human_now: NativeHuman | None = None
+        self._human_seen: object | None = None
+        self._capsule_kinds: dict[bytes, list[str]] = {}
 
     # ---- plans ----
 
@@ -233,36 +234,34 @@ class ControllerDriver:
             return None
         return np.mean([p for _, p in self.recent], axis=0)
 
-    def _human(self, obs: Observation) -> Human | None:
+    def _human(self, obs: Observation) -> NativeHuman | None:
         """The person as perceived (stamped with the capture time, so the controller's speed and
         separation monitoring sees the observation's age), every capsule with its kind: the
-        offering arm, the body (torso, head) and the other limbs."""
-        from lissom.controller import Human
+        offering arm, the body (torso, head) and the other limbs. Converted once per
+        perception (a perception stays the newest for several cycles)."""
+        from lissom.controller import NativeHuman
 
         seen = obs.perceived
         if seen is None:
             return None
+        if self._human_seen is seen:
+            return self.human_now
         p = seen.person
         shoulder = p.a[p.index("right_upper_arm")] if "right_upper_arm" in p.names else seen.head
         # The kinds change once or twice a run: remembered per offering pattern.
         key = p.offering.tobytes()
-        rows = self._capsule_rows.get(key)
-        if rows is None:
+        kinds = self._capsule_kinds.get(key)
+        if kinds is None:
             offering_arm = p.offering.any()
-            rows = [
-                (
-                    i,
-                    float(p.radius_m[i]),
-                    "offering"
-                    if p.offering[i] or (offering_arm and name in _OFFERING_ARM)
-                    else _CAPSULE_KINDS.get(name, "limb"),
-                )
+            kinds = [
+                "offering"
+                if p.offering[i] or (offering_arm and name in _OFFERING_ARM)
+                else _CAPSULE_KINDS.get(name, "limb")
                 for i, name in enumerate(p.names)
             ]
-            self._capsule_rows[key] = rows
-        a, b = p.a, p.b
-        capsules = [(a[i], b[i], r, kind) for i, r, kind in rows]
-        return Human(t_s=seen.t_s, head=seen.head, gaze=seen.gaze, shoulder=shoulder, capsules=capsules)
+            self._capsule_kinds[key] = kinds
+        self._human_seen = seen
+        return NativeHuman(seen.t_s, seen.head, seen.gaze, shoulder, p.a, p.b, p.radius_m, kinds)
 
     # ---- the cycle ----
 
@@ -323,6 +322,7 @@ class ControllerDriver:
             speed_factor=cmd.speed_factor,
             cost=cmd.cost_at_tool,
             separation_slack_m=cmd.separation_slack_m,
+            controller_step_ns=cmd.step_ns,
         )
 
     def _before_step(self, obs: Observation, mean: F64 | None, events: list[tuple[str, str]]) -> None:
