@@ -195,6 +195,9 @@ class ControllerConfig:
     offering_speed_m_s: float | None = None
     limb_acceleration_m_s2: float | None = None
     body_acceleration_m_s2: float | None = None
+    evade_distance_m: float | None = None
+    evade_closing_m_s: float | None = None
+    evade_speed_m_s: float | None = None
     reaction_s: float | None = None
     handover_speed_m_s: float | None = None
     handover_clearance_m: float | None = None
@@ -308,6 +311,9 @@ class Controller:
             offering_speed_m_s=c.offering_speed_m_s,
             limb_acceleration_m_s2=c.limb_acceleration_m_s2,
             body_acceleration_m_s2=c.body_acceleration_m_s2,
+            evade_distance_m=c.evade_distance_m,
+            evade_closing_m_s=c.evade_closing_m_s,
+            evade_speed_m_s=c.evade_speed_m_s,
             reaction_s=c.reaction_s,
             handover_speed_m_s=c.handover_speed_m_s,
             handover_clearance_m=c.handover_clearance_m,

@@ -24,7 +24,7 @@ def make() -> Controller:
 def person(t: float, rng: np.random.Generator) -> Human:
     """A person close enough to the arm that the separation monitor and the hand-over rule
     act, with every capsule kind; the capsule ends are numpy rows, as the simulator sends."""
-    x = -1.0 + 0.08 * t  # closing in: the slow-down and the stop act
+    x = -1.0 + 0.15 * t  # closing in: the slow-down and the stop act
     head, shoulder = np.array([x, 0.0, 1.6]), np.array([x, -0.2, 1.4])
     elbow = np.array([x + 0.2, -0.25, 1.15])
     hand = np.array([x + 0.45, -0.25, 1.0]) + rng.normal(0.0, 0.01, 3)
@@ -83,7 +83,8 @@ def test_array_binding_gives_the_old_paths_commands_on_a_seeded_sequence() -> No
     rng = np.random.default_rng(14)
     old, new, prebuilt = make(), make(), make()
     q, qd = Q0.copy(), np.zeros(7)
-    speed_factors = []
+    slacks = []
+    statuses: set[str] = set()
     for k in range(400):
         t = k * 0.01
         vision = []
@@ -105,11 +106,13 @@ def test_array_binding_gives_the_old_paths_commands_on_a_seeded_sequence() -> No
             Observation(t_s=t, q=q.tolist(), qd=qd, tau_ext=tau, vision=vision, human=h.native())
         )
         assert command_fields(a) == command_fields(b) == command_fields(c), k
-        speed_factors.append(b.speed_factor)
+        slacks.append(b.separation_slack_m)
+        statuses.add(b.status)
         q, qd = b.q, b.qd
     assert old.events() == new.events() == prebuilt.events()
-    # The sequence exercised the separation monitor's slow-down, not only free tracking.
-    assert min(speed_factors) < 0.9
+    # The sequence exercised the separation monitor (its slack and its stop), not only
+    # free tracking.
+    assert min(slacks) < 0.0 and "stop_collision_predicted" in statuses
 
 
 def test_native_human_keeps_the_capsules_and_their_kinds() -> None:

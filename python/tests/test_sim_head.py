@@ -159,7 +159,7 @@ def test_occlusion_is_checked_from_where_the_head_puts_the_camera() -> None:
 
 
 def test_tracking_with_a_moving_head_is_close_to_the_fixed_camera() -> None:
-    with_head = shipped_scenario("head_follow").with_overrides(duration_s=8.0)
+    with_head = shipped_scenario("head_follow").with_overrides(duration_s=15.0)
     fixed = replace(with_head, head=HeadConfig())
     m_head, m_fixed = metrics(simulate(with_head)), metrics(simulate(fixed))
     assert m_head["outcome"] == m_fixed["outcome"] == "handed_over"

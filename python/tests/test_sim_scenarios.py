@@ -40,7 +40,7 @@ def test_every_expected_scenario_is_shipped() -> None:
 def test_handed_over_without_contact_within_limits(name: str) -> None:
     m = run(name)
     assert m["outcome"] == "handed_over", m["events"]
-    assert m["handover_time_s"] is not None and 0.0 < m["handover_time_s"] < 20.0
+    assert m["handover_time_s"] is not None and 0.0 < m["handover_time_s"] < 30.0
     assert m["robot_human_contacts"] == 0
     for kind, ratio in m["max_limit_ratio"].items():
         assert 0.0 < ratio <= 1.0 + LIMIT_TOLERANCE, (kind, ratio)

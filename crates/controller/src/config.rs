@@ -176,12 +176,16 @@ pub struct SeparationConfig {
     pub body_acceleration_m_s2: Real,
     /// A stopped arm backs away from a person capsule (not the offering arm) that comes
     /// within `evade_distance_m` of the flange (surface distance) closing faster than
-    /// `evade_closing_m_s`, at `evade_speed_m_s` straight away from it [m, m/s, m/s]. Off by
-    /// default (speed 0): in the simulated campaign an arm backing away at 0.25 to 0.6 m/s was
-    /// caught by a reaching hand while it moved, which a held stop never is.
+    /// `evade_closing_m_s` but not faster than `evade_closing_max_m_s`, at `evade_speed_m_s`
+    /// straight away from it [m, m/s, m/s]: a hand that keeps closing in slowly. Against a
+    /// fast one the arm holds its stop (in the simulated campaign an arm backing away from
+    /// reaching hands at 0.25 to 0.6 m/s, perceived 0.05-0.1 s late, was caught moving).
     pub evade_distance_m: Real,
     /// See `evade_distance_m` [m/s].
     pub evade_closing_m_s: Real,
+    /// A capsule closing faster than this is not backed away from: the arm would still be
+    /// moving when it arrives, and a held stop is the safer contact [m/s].
+    pub evade_closing_max_m_s: Real,
     /// See `evade_distance_m` [m/s].
     pub evade_speed_m_s: Real,
 }
@@ -366,7 +370,8 @@ impl ControllerConfig {
                 limb_acceleration_m_s2: 10.0,
                 body_acceleration_m_s2: 4.0,
                 evade_distance_m: 0.5,
-                evade_closing_m_s: 0.1,
+                evade_closing_m_s: 0.05,
+                evade_closing_max_m_s: 0.3,
                 evade_speed_m_s: 0.0,
             },
             time_law: TimeLawLimits { rate_change_max_per_s: 2.0, rate_jerk_max_per_s2: 20.0 },
@@ -423,6 +428,7 @@ impl ControllerConfig {
         positive("separation.limb_acceleration_m_s2", s.limb_acceleration_m_s2)?;
         positive("separation.body_acceleration_m_s2", s.body_acceleration_m_s2)?;
         positive("separation.evade_closing_m_s", s.evade_closing_m_s)?;
+        positive("separation.evade_closing_max_m_s", s.evade_closing_max_m_s)?;
         positive("separation.handover_speed_m_s", s.handover_speed_m_s)?;
         let non_negative = |field: &'static str, value: Real| {
             if value.is_finite() && value >= 0.0 {

@@ -178,15 +178,21 @@ impl Controller {
                 for ahead_s in SLOW_DOWN_LOOKAHEAD_S {
                     self.main.sample((tau_s + k_now * ahead_s).min(end_s), &mut sample);
                     for i in 0..n {
-                        let v_allow = brake_speed_rad_s(
-                            self.joint_stop_time_s(i),
-                            l.acceleration_max_rad_s2[i],
-                            l.jerk_max_rad_s3[i],
-                        );
-                        let v_path = sample.qd[i].abs();
-                        if v_path > v_allow {
-                            k = k.min(v_allow / v_path);
+                        let (a_max, j_max) = (l.acceleration_max_rad_s2[i], l.jerk_max_rad_s3[i]);
+                        let stop_s = self.joint_stop_time_s(i);
+                        // At factor k the path moves at k qd' and accelerates at about k^2 qd''
+                        // (the law's own rate of change is small); an acceleration along the
+                        // motion must be ramped out first, which lengthens the brake.
+                        while k > 0.0 {
+                            let v = k * sample.qd[i].abs();
+                            let a = (k * k * sample.qdd[i] * sample.qd[i].signum()).max(0.0);
+                            let ramp_s = a / j_max;
+                            if v + a * a / (2.0 * j_max) <= brake_speed_rad_s(stop_s - ramp_s, a_max, j_max) {
+                                break;
+                            }
+                            k -= 0.05;
                         }
+                        k = k.max(0.0);
                     }
                 }
                 // Rounded down: the factor is a limit here.

@@ -174,18 +174,16 @@ impl Controller {
         }
         // The hand-over: slow, and near the offering arm (see `SeparationConfig`).
         let handover = tool_speed <= sep.handover_speed_m_s && self.offering_distance_m < sep.handover_zone_m;
-        // How fast each capsule closes on the flange: its measured velocity toward it, less the
-        // flange's own (a tracking gripper moves with the hand that holds the object; a
-        // waiting or braking one does not, and a swaying hand closes on it at its own speed).
+        // How fast each capsule closes on the flange: its measured velocity toward it, in every
+        // mode (a swaying hand closes on a waiting, braking or tracking gripper alike; the
+        // arm's own motion is in the swept brake).
         let mut closing_m_s = [0.0; MAX_BODY_CAPSULES];
         if let Some(f) = flange {
-            let flange_velocity = self.flange_velocity_m_s(&now);
             for (i, c) in person.body().iter().enumerate() {
                 let toward = f - closest_on_segment(&f, &c.a_in_base_m, &c.b_in_base_m);
                 let d = toward.norm();
                 if d > 0.0 {
-                    closing_m_s[i] =
-                        (self.person_velocity_m_s[i] - flange_velocity).dot(&toward).max(0.0) / d;
+                    closing_m_s[i] = self.person_velocity_m_s[i].dot(&toward).max(0.0) / d;
                 }
             }
         }
@@ -203,9 +201,8 @@ impl Controller {
             growth.links_m[i] = Some(reach.distance_m(links_t) + c_m);
             match (kind, handover) {
                 // The consented approach still sees the offering arm close in at its measured
-                // speed toward the gripper, relative to the gripper's (a hand reaching 0.3 m/s
-                // toward it covers 2 cm in the reaction time); moving across, or away, adds
-                // nothing.
+                // speed toward the gripper (a hand reaching 0.3 m/s toward it covers 2 cm in the
+                // reaction time); moving across, or away, adds nothing.
                 (CapsuleKind::Offering, true) => {
                     plain.gripper_m[i] =
                         Some(closing_m_s[i] * (reaction_s + brake_s) + sep.handover_clearance_m)
@@ -288,6 +285,7 @@ impl Controller {
             let closing = self.person_velocity_m_s[i].dot(&away) / d;
             if surface < sep.evade_distance_m
                 && closing > sep.evade_closing_m_s
+                && closing <= sep.evade_closing_max_m_s
                 && best.is_none_or(|(b, _)| surface < b)
             {
                 best = Some((surface, away / d));
@@ -328,16 +326,6 @@ impl Controller {
             return Real::INFINITY;
         }
         self.flange_velocity_from_jacobian(state).norm()
-    }
-
-    /// Linear velocity of the flange origin at `state` (`J_v qd`) [m/s]; zero when the
-    /// kinematics fails (the closing speed is then the person's own).
-    fn flange_velocity_m_s(&mut self, state: &JointState) -> Vec3 {
-        let n = self.model.dofs();
-        if self.model.jacobian(&state.q[..n], &mut self.jacobian).is_err() {
-            return Vec3::zeros();
-        }
-        self.flange_velocity_from_jacobian(state)
     }
 
     fn flange_velocity_from_jacobian(&self, state: &JointState) -> Vec3 {

@@ -60,7 +60,10 @@ fn the_extra_stop_time_covers_exactly_the_slack() {
         let x = r.extra_time_s(t, slack);
         assert!(x >= 0.0);
         let covered = r.distance_m(t + x) - r.distance_m(t);
-        assert!((covered - slack).abs() < 1e-9 * (1.0 + slack), "{r:?} t {t} slack {slack}: x {x} covers {covered}");
+        assert!(
+            (covered - slack).abs() < 1e-9 * (1.0 + slack),
+            "{r:?} t {t} slack {slack}: x {x} covers {covered}"
+        );
     }
 }
 

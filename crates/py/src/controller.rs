@@ -545,7 +545,8 @@ impl PyController {
     #[pyo3(signature = (robot, q0, cycle_s=0.01, *, cartesian_velocity_max_m_s=None, cartesian_acceleration_max_m_s2=None,
         cartesian_jerk_max_m_s3=None, stop_clearance_m=None, slow_clearance_m=None, external_torque_n_m=None,
         target_lost_s=None, max_suspended_s=None, max_primitive_s=None, measurement_noise_m=None,
-        process_noise=None, tracker_model=None, limb_speed_m_s=None, body_speed_m_s=None, offering_speed_m_s=None, limb_acceleration_m_s2=None, body_acceleration_m_s2=None, reaction_s=None,
+        process_noise=None, tracker_model=None, limb_speed_m_s=None, body_speed_m_s=None, offering_speed_m_s=None, limb_acceleration_m_s2=None, body_acceleration_m_s2=None, evade_distance_m=None, evade_closing_m_s=None,
+        evade_speed_m_s=None, reaction_s=None,
         handover_speed_m_s=None, handover_clearance_m=None, handover_zone_m=None, tool_capsules=None,
         gripper_links=None))]
     #[allow(clippy::too_many_arguments)]
@@ -571,6 +572,9 @@ impl PyController {
         offering_speed_m_s: Option<f64>,
         limb_acceleration_m_s2: Option<f64>,
         body_acceleration_m_s2: Option<f64>,
+        evade_distance_m: Option<f64>,
+        evade_closing_m_s: Option<f64>,
+        evade_speed_m_s: Option<f64>,
         reaction_s: Option<f64>,
         handover_speed_m_s: Option<f64>,
         handover_clearance_m: Option<f64>,
@@ -601,6 +605,9 @@ impl PyController {
         set(&mut c.separation.offering_speed_m_s, offering_speed_m_s);
         set(&mut c.separation.limb_acceleration_m_s2, limb_acceleration_m_s2);
         set(&mut c.separation.body_acceleration_m_s2, body_acceleration_m_s2);
+        set(&mut c.separation.evade_distance_m, evade_distance_m);
+        set(&mut c.separation.evade_closing_m_s, evade_closing_m_s);
+        set(&mut c.separation.evade_speed_m_s, evade_speed_m_s);
         set(&mut c.separation.reaction_s, reaction_s);
         set(&mut c.separation.handover_speed_m_s, handover_speed_m_s);
         set(&mut c.separation.handover_clearance_m, handover_clearance_m);
@@ -1129,6 +1136,9 @@ impl PyController {
         d.set_item("offering_speed_m_s", sep.offering_speed_m_s)?;
         d.set_item("limb_acceleration_m_s2", sep.limb_acceleration_m_s2)?;
         d.set_item("body_acceleration_m_s2", sep.body_acceleration_m_s2)?;
+        d.set_item("evade_distance_m", sep.evade_distance_m)?;
+        d.set_item("evade_closing_m_s", sep.evade_closing_m_s)?;
+        d.set_item("evade_speed_m_s", sep.evade_speed_m_s)?;
         d.set_item("body_speed_m_s", sep.body_speed_m_s)?;
         d.set_item("reaction_s", sep.reaction_s)?;
         d.set_item("handover_speed_m_s", sep.handover_speed_m_s)?;
