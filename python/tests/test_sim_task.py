@@ -90,7 +90,8 @@ def test_mode_2_keeps_the_tool_on_the_grasp_path_in_the_moving_object_frame() ->
     error = _point_segment_distance(tool_in_object, start, end)
     moved = np.linalg.norm(log["target_truth"][mask] - log["target_truth"][mask][0], axis=1).max()
     print(
-        f"\nmode 2: tool off the object-frame path max {error.max() * 1000:.1f} mm, object moved {moved * 1000:.1f} mm"
+        f"\nmode 2: tool off the object-frame path max {error.max() * 1000:.1f} mm,"
+        f" object moved {moved * 1000:.1f} mm"
     )
     assert moved > 0.02
     assert error.max() < 0.5 * moved
