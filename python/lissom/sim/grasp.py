@@ -13,7 +13,7 @@ from lissom import IkError
 from lissom.robot import Arm
 from lissom.sim.geometry import norm
 
-__all__ = ["GRASP_POINT_ABOVE_CENTER_M", "GraspGeometry", "tool_pose"]
+__all__ = ["APPROACH_TILTS_RAD", "GRASP_POINT_ABOVE_CENTER_M", "GraspGeometry", "tool_pose"]
 
 F64 = npt.NDArray[np.float64]
 
@@ -21,6 +21,9 @@ F64 = npt.NDArray[np.float64]
 # high on the 12 cm object, so that the finger tips (past the tool point, tilted down toward the
 # person) keep clear of the forearm under it.
 GRASP_POINT_ABOVE_CENTER_M = 0.045
+# The gripper tilts an approach may take (down from horizontal) when the configured one leaves
+# the object out of reach [rad].
+APPROACH_TILTS_RAD = (0.3, 0.55, 0.8, 1.05, 1.3)
 
 
 def tool_pose(point: F64, tcp_from_flange_m: float, tilt_rad: float) -> F64:
@@ -82,14 +85,15 @@ class GraspGeometry:
         self.reach_m = norm(origins[4] - origins[2]) + norm(origins[6] - origins[4])
         self.wrist_from_flange_m = norm(origins[-1] - origins[6])
 
-    def approach_axis(self, grasp_point: F64) -> F64:
+    def approach_axis(self, grasp_point: F64, tilt_rad: float | None = None) -> F64:
         """The gripper's axis (unit, arm frame) for a grasp at ``grasp_point``."""
-        return tool_pose(grasp_point, 0.0, self.approach_tilt_rad)[:3, 2]
+        tilt = self.approach_tilt_rad if tilt_rad is None else tilt_rad
+        return tool_pose(grasp_point, 0.0, tilt)[:3, 2]
 
     def grasp_point(self, center: F64) -> F64:
         return center + np.array([0.0, 0.0, GRASP_POINT_ABOVE_CENTER_M])
 
-    def within_reach(self, point: F64) -> tuple[F64, float]:
+    def within_reach(self, point: F64, tilt_rad: float | None = None) -> tuple[F64, float]:
         """``point`` moved toward the shoulder until the wrist centre is ``reach_fraction`` of
         full stretch from it, and how far it moved [m] (0 when already within).
 
@@ -98,7 +102,7 @@ class GraspGeometry:
         IK stalls and the IK solutions swing the joints. The wrist centre and the point move
         together along the shoulder-wrist line (the azimuth, and so the tool's axis, stay).
         """
-        z = self.approach_axis(point)
+        z = self.approach_axis(point, tilt_rad)
         wrist = point - (self.tcp_from_flange_m + self.wrist_from_flange_m) * z
         out = wrist - self.shoulder
         d = norm(out)
@@ -107,11 +111,12 @@ class GraspGeometry:
             return point, 0.0
         return point - (d - limit) / d * out, d - limit
 
-    def ik(self, point: F64, seed: F64) -> F64 | None:
+    def ik(self, point: F64, seed: F64, tilt_rad: float | None = None) -> F64 | None:
         """Joints that put the tool point at ``point`` in the grasp orientation, or None."""
+        tilt = self.approach_tilt_rad if tilt_rad is None else tilt_rad
         try:
             q = self.arm.ik(
-                tool_pose(point, self.tcp_from_flange_m, self.approach_tilt_rad),
+                tool_pose(point, self.tcp_from_flange_m, tilt),
                 seed,
                 position_tolerance_m=1e-4,
                 rotation_tolerance_rad=1e-3,
@@ -121,17 +126,41 @@ class GraspGeometry:
             return None
         return np.asarray(q)
 
-    def ik_either(self, point: F64, seed: F64) -> F64 | None:
+    def ik_either(self, point: F64, seed: F64, tilt_rad: float | None = None) -> F64 | None:
         """:meth:`ik` from ``seed``, else from ``ik_seed_q``."""
-        q = self.ik(point, seed)
-        return q if q is not None else self.ik(point, self.ik_seed_q)
+        q = self.ik(point, seed, tilt_rad)
+        return q if q is not None else self.ik(point, self.ik_seed_q, tilt_rad)
 
     def tcp(self, q: F64) -> F64:
         flange = self.arm.fk(q)
         return flange[:3, 3] + self.tcp_from_flange_m * flange[:3, 2]
 
-    def pregrasp_point(self, center: F64) -> tuple[F64, float]:
+    def pregrasp_point(self, center: F64, tilt_rad: float | None = None) -> tuple[F64, float]:
         """The pre-grasp tool point for an object centred at ``center``, pulled within reach,
         and how far it lay beyond the reach limit [m]."""
         grasp = self.grasp_point(center)
-        return self.within_reach(grasp - self.pregrasp_offset_m * self.approach_axis(grasp))
+        point = grasp - self.pregrasp_offset_m * self.approach_axis(grasp, tilt_rad)
+        return self.within_reach(point, tilt_rad)
+
+    def reachability_cost(self, center: F64, tilt_rad: float) -> float:
+        """The paper's reachability cost of grasping at ``center`` with ``tilt_rad``: the wrist
+        centre's distance from the shoulder at the pre-grasp point, as a fraction of the arm's
+        full stretch (near 1 the arm is stretched out and singular)."""
+        grasp = self.grasp_point(center)
+        point = grasp - self.pregrasp_offset_m * self.approach_axis(grasp, tilt_rad)
+        z = self.approach_axis(point, tilt_rad)
+        wrist = point - (self.tcp_from_flange_m + self.wrist_from_flange_m) * z
+        return norm(wrist - self.shoulder) / self.reach_m
+
+    def approach_tilt(self, center: F64, tolerance_m: float) -> float:
+        """The gripper's tilt for an object centred at ``center``: the configured one while its
+        pre-grasp point lies within ``tolerance_m`` of the reach limit, else the tilt of
+        ``APPROACH_TILTS_RAD`` nearest it among those that reach, else the one with the lowest
+        reachability cost (an object at the edge of reach is taken more level rather than not
+        at all; the configured tilt keeps the wrist away from its singularity)."""
+        if self.pregrasp_point(center)[1] <= tolerance_m:
+            return self.approach_tilt_rad
+        reaching = [t for t in APPROACH_TILTS_RAD if self.pregrasp_point(center, t)[1] <= tolerance_m]
+        if reaching:
+            return min(reaching, key=lambda tilt: abs(tilt - self.approach_tilt_rad))
+        return min(APPROACH_TILTS_RAD, key=lambda tilt: self.reachability_cost(center, tilt))

@@ -80,11 +80,12 @@ def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, flo
 
 
 def reachable_mask(t_s: npt.NDArray[np.float64], object_center_in_base: npt.NDArray[np.float64]) -> Any:
-    """Whether the object's grasp point can be reached at each time: the pre-grasp point lies
-    within the arm's reach (wrist centre at most ``reach_fraction`` of full stretch from the
+    """Whether the object's grasp point can be reached at each time: the pre-grasp point, with
+    the approach tilt the task would choose (:meth:`lissom.sim.grasp.GraspGeometry.approach_tilt`),
+    lies within the arm's reach (wrist centre at most ``reach_fraction`` of full stretch from the
     shoulder, plus ``reach_tolerance_m``) and the pose IK converges there from the home pose or
-    the forward seed. This is the geometry every driver uses (:class:`lissom.sim.grasp.GraspGeometry`), with
-    no timers: it says where the object is, not what any driver decided."""
+    the forward seed. The task's geometry with no timers: it says where the object is, not what
+    any driver decided."""
     from lissom import robot
     from lissom.sim.drivers import DriverConfig
     from lissom.sim.grasp import GraspGeometry
@@ -103,8 +104,10 @@ def reachable_mask(t_s: npt.NDArray[np.float64], object_center_in_base: npt.NDAr
     out = np.zeros(len(t_s), dtype=bool)
     home = np.array(c.home_q)
     for k, center in enumerate(object_center_in_base):
-        point, beyond = geometry.pregrasp_point(center - ARM_IN_BASE)
-        out[k] = beyond <= c.reach_tolerance_m and geometry.ik_either(point, home) is not None
+        arm_center = center - ARM_IN_BASE
+        tilt = geometry.approach_tilt(arm_center, c.reach_tolerance_m)
+        point, beyond = geometry.pregrasp_point(arm_center, tilt)
+        out[k] = beyond <= c.reach_tolerance_m and geometry.ik_either(point, home, tilt) is not None
     return out
 
 

@@ -181,20 +181,24 @@ class ControllerDriver:
 
     def _plan_approach(self, center: F64) -> bool:
         """The main trajectory to the grasp pose of the object centred at ``center``, sent
-        with it so that the controller segments it. False when the object is out of reach."""
-        g = self.geometry
-        point, beyond = g.pregrasp_point(center)
-        if beyond > self.config.reach_tolerance_m:
+        with it so that the controller segments it; the gripper's tilt the one with the lowest
+        reachability cost when the configured one cannot reach. False when out of reach."""
+        g, c = self.geometry, self.config
+        tilt = g.approach_tilt(center, c.reach_tolerance_m)
+        point, beyond = g.pregrasp_point(center, tilt)
+        if beyond > c.reach_tolerance_m:
             return False
-        q_pre = g.ik_either(point, self.cmd_q)
+        q_pre = g.ik_either(point, self.cmd_q, tilt)
         if q_pre is None:
             return False
-        grasp, _ = g.within_reach(g.grasp_point(center))
-        q_grasp = g.ik_either(grasp, q_pre)
+        grasp, _ = g.within_reach(g.grasp_point(center), tilt)
+        q_grasp = g.ik_either(grasp, q_pre, tilt)
         if q_grasp is None:
             return False
+        if tilt != c.approach_tilt_rad:
+            self.plan_events.append(("plan", f"approach tilted {tilt:.2f} rad: the lowest reachability cost"))
         reach = self._plan_joints(q_pre)
-        final = self.controller.plan_waypoints(np.array([q_pre, q_grasp]), self.config.speed_scale)
+        final = self.controller.plan_waypoints(np.array([q_pre, q_grasp]), c.speed_scale)
         self.pending_plan = reach.then(final)
         self.pending_t1_s = None
         self.pending_object = center
@@ -350,7 +354,8 @@ class ControllerDriver:
                     self.unreachable_since_s = t
                 if not self.unreachable_reported:
                     self.unreachable_reported = True
-                    _, beyond = self.geometry.pregrasp_point(mean)
+                    tilt = self.geometry.approach_tilt(mean, c.reach_tolerance_m)
+                    _, beyond = self.geometry.pregrasp_point(mean, tilt)
                     events.append(("unreachable", f"pre-grasp point {beyond:.3f} m beyond reach"))
                 if t - self.unreachable_since_s >= c.unreachable_timeout_s:
                     events.append(("abort", f"object out of reach for {c.unreachable_timeout_s:g} s"))
