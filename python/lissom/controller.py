@@ -171,7 +171,11 @@ class ControllerConfig:
     ``tool_capsules``: ``(a, b, radius)`` in the flange frame) keeps only
     ``handover_clearance_m`` = 0.01 m from them and ``stop_clearance_m`` from the body; every
     other link, and the gripper against the other limbs, keeps the full separation; within the
-    zone the tool is slowed to that speed.
+    zone the tool is slowed to that speed. A stop for a predicted collision that lasts
+    ``backoff_after_s`` = 1 s with the person still too close but not closing in (nothing coming
+    closer to the flange faster than ``backoff_closing_m_s`` = 0.05 m/s) backs the arm off, up
+    the gradient of its clearance at ``backoff_speed_m_s`` = 0.1 m/s, until the separation is
+    clear (0: never).
     """
 
     robot: Arm
@@ -195,9 +199,9 @@ class ControllerConfig:
     offering_speed_m_s: float | None = None
     limb_acceleration_m_s2: float | None = None
     body_acceleration_m_s2: float | None = None
-    evade_distance_m: float | None = None
-    evade_closing_m_s: float | None = None
-    evade_speed_m_s: float | None = None
+    backoff_after_s: float | None = None
+    backoff_closing_m_s: float | None = None
+    backoff_speed_m_s: float | None = None
     reaction_s: float | None = None
     handover_speed_m_s: float | None = None
     handover_clearance_m: float | None = None
@@ -311,9 +315,9 @@ class Controller:
             offering_speed_m_s=c.offering_speed_m_s,
             limb_acceleration_m_s2=c.limb_acceleration_m_s2,
             body_acceleration_m_s2=c.body_acceleration_m_s2,
-            evade_distance_m=c.evade_distance_m,
-            evade_closing_m_s=c.evade_closing_m_s,
-            evade_speed_m_s=c.evade_speed_m_s,
+            backoff_after_s=c.backoff_after_s,
+            backoff_closing_m_s=c.backoff_closing_m_s,
+            backoff_speed_m_s=c.backoff_speed_m_s,
             reaction_s=c.reaction_s,
             handover_speed_m_s=c.handover_speed_m_s,
             handover_clearance_m=c.handover_clearance_m,

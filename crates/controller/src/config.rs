@@ -174,20 +174,21 @@ pub struct SeparationConfig {
     pub limb_acceleration_m_s2: Real,
     /// The largest acceleration of the body (torso, head) [m/s^2].
     pub body_acceleration_m_s2: Real,
-    /// A stopped arm backs away from a person capsule (not the offering arm) that comes
-    /// within `evade_distance_m` of the flange (surface distance) closing faster than
-    /// `evade_closing_m_s` but not faster than `evade_closing_max_m_s`, at `evade_speed_m_s`
-    /// straight away from it [m, m/s, m/s]: a hand that keeps closing in slowly. Against a
-    /// fast one the arm holds its stop (in the simulated campaign an arm backing away from
-    /// reaching hands at 0.25 to 0.6 m/s, perceived 0.05-0.1 s late, was caught moving).
-    pub evade_distance_m: Real,
-    /// See `evade_distance_m` [m/s].
-    pub evade_closing_m_s: Real,
-    /// A capsule closing faster than this is not backed away from: the arm would still be
-    /// moving when it arrives, and a held stop is the safer contact [m/s].
-    pub evade_closing_max_m_s: Real,
-    /// See `evade_distance_m` [m/s].
-    pub evade_speed_m_s: Real,
+    /// A stop that lasts `backoff_after_s` with the person still inside the protective
+    /// distance but not closing in (no capsule moves toward the flange faster than
+    /// `backoff_closing_m_s`) backs the arm off, up the gradient of its clearance, opening it
+    /// at `backoff_speed_m_s` until the separation is clear [s, m/s, m/s]: a hand
+    /// held still next to a stopped gripper would hold it forever. A person closing in faster
+    /// holds the stop (an arm backing away from a reaching hand, perceived 0.05-0.1 s late, is
+    /// caught while it moves: a held stop never is).
+    pub backoff_after_s: Real,
+    /// See `backoff_after_s` [m/s].
+    pub backoff_closing_m_s: Real,
+    /// No back-off while the arm is this close to the person (touching, or nearly) [m]: the
+    /// person is pressing on the arm, and it stays still until they let go.
+    pub backoff_min_clearance_m: Real,
+    /// See `backoff_after_s` [m/s] (0: never back off).
+    pub backoff_speed_m_s: Real,
 }
 
 /// How far a person capsule can move in a given time: from its measured speed, at most at a
@@ -369,10 +370,10 @@ impl ControllerConfig {
                 speed_min_interval_s: 0.02,
                 limb_acceleration_m_s2: 10.0,
                 body_acceleration_m_s2: 4.0,
-                evade_distance_m: 0.5,
-                evade_closing_m_s: 0.05,
-                evade_closing_max_m_s: 0.3,
-                evade_speed_m_s: 0.0,
+                backoff_after_s: 1.0,
+                backoff_closing_m_s: 0.05,
+                backoff_min_clearance_m: 0.005,
+                backoff_speed_m_s: 0.1,
             },
             time_law: TimeLawLimits { rate_change_max_per_s: 2.0, rate_jerk_max_per_s2: 20.0 },
             costs: CostConfig::default_human(),
@@ -427,8 +428,7 @@ impl ControllerConfig {
         positive("separation.offering_speed_m_s", s.offering_speed_m_s)?;
         positive("separation.limb_acceleration_m_s2", s.limb_acceleration_m_s2)?;
         positive("separation.body_acceleration_m_s2", s.body_acceleration_m_s2)?;
-        positive("separation.evade_closing_m_s", s.evade_closing_m_s)?;
-        positive("separation.evade_closing_max_m_s", s.evade_closing_max_m_s)?;
+        positive("separation.backoff_closing_m_s", s.backoff_closing_m_s)?;
         positive("separation.handover_speed_m_s", s.handover_speed_m_s)?;
         let non_negative = |field: &'static str, value: Real| {
             if value.is_finite() && value >= 0.0 {
@@ -441,9 +441,10 @@ impl ControllerConfig {
         non_negative("separation.handover_clearance_m", s.handover_clearance_m)?;
         non_negative("separation.handover_zone_m", s.handover_zone_m)?;
         non_negative("separation.speed_min_interval_s", s.speed_min_interval_s)?;
-        // Zero distance or speed: never back away.
-        non_negative("separation.evade_distance_m", s.evade_distance_m)?;
-        non_negative("separation.evade_speed_m_s", s.evade_speed_m_s)?;
+        // Zero distance or speed: never back off.
+        non_negative("separation.backoff_after_s", s.backoff_after_s)?;
+        non_negative("separation.backoff_speed_m_s", s.backoff_speed_m_s)?;
+        non_negative("separation.backoff_min_clearance_m", s.backoff_min_clearance_m)?;
         if !(t.min_speed_factor > 0.0 && t.min_speed_factor <= 1.0) {
             return Err(ConfigError::Range {
                 field: "thresholds.min_speed_factor",

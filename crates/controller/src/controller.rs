@@ -103,8 +103,8 @@ pub struct Controller {
     /// The hand-over's plain clearance slack of the gripper [m] (infinite outside it).
     pub(crate) handover_slack_m: Real,
     pub(crate) offering_distance_m: Real,
-    /// Where a stopped arm backs away to (unit, base frame), when a person capsule closes in.
-    pub(crate) evade_direction: Option<Vec3>,
+    /// Whether a stopped arm may back off: the person it stopped for is not closing in.
+    pub(crate) backoff_allowed: bool,
     /// The reach bounding every capsule's that the separation check grew them with, and the
     /// stop time its slack allows: each link group's brake plus the time that reach takes to
     /// cover its slack beyond `slow_clearance_m`, the smaller [s] (for the slow-down).
@@ -210,7 +210,7 @@ impl Controller {
             handover_slack_m: Real::INFINITY,
             offering_distance_m: Real::INFINITY,
             separation_reach: crate::config::PersonReach::NONE,
-            evade_direction: None,
+            backoff_allowed: false,
             separation_stop_time_s: Real::INFINITY,
             separation_stop_time_gripper_s: Real::INFINITY,
             separation_links_joints: 0,

@@ -33,6 +33,11 @@ const CART_RESYNC_M: Real = 0.05;
 /// about 0.2 s to change the factor by 0.3).
 const SLOW_DOWN_LOOKAHEAD_S: [Real; 4] = [0.0, 0.1, 0.2, 0.4];
 
+/// The joint step of the back-off's finite differences [rad], and its largest joint speed
+/// [rad/s].
+const BACKOFF_STEP_RAD: Real = 1e-3;
+const BACKOFF_MAX_RAD_S: Real = 0.5;
+
 /// The largest speed a joint at rest acceleration brakes from within `t_s` at acceleration
 /// limit `a` and jerk limit `j` (two jerk ramps, with a constant-deceleration phase once `t_s`
 /// exceeds `2 a / j`) [rad/s].
@@ -64,11 +69,7 @@ impl Controller {
             |this: &mut Self, fraction: Real| this.guard.brake(fraction).map_err(|_| Status::FaultInternal);
         match self.state {
             SupervisorState::Stopping => brake(self, 1.0),
-            SupervisorState::Stopped
-                if self.evade_direction.is_some() && self.stop_cause == Status::StopCollisionPredicted =>
-            {
-                self.evade_one_cycle()
-            }
+            SupervisorState::Stopped if self.backing_off(t_s) => self.backoff_one_cycle(),
             SupervisorState::Stopped
             | SupervisorState::Idle
             | SupervisorState::Done
@@ -101,20 +102,44 @@ impl Controller {
         }
     }
 
-    /// One cycle of backing away: the flange moves at `evade_speed_m_s` along
-    /// `evade_direction`, holding its orientation, within the joint limits (the guard).
-    fn evade_one_cycle(&mut self) -> Result<(), Status> {
-        let Some(u) = self.evade_direction else {
-            return Ok(());
-        };
+    /// Whether a stop for a predicted collision has lasted `backoff_after_s` with the person
+    /// still too close but not closing in (see `SeparationConfig::backoff_after_s`).
+    fn backing_off(&self, t_s: Real) -> bool {
+        let sep = &self.config.separation;
+        self.stop_cause == Status::StopCollisionPredicted
+            && sep.backoff_speed_m_s > 0.0
+            && self.backoff_allowed
+            && self.clearance_m > sep.backoff_min_clearance_m
+            && !(self.separation_slack_m >= 0.0 && self.handover_slack_m >= 0.0)
+            && t_s - self.state_since_s >= sep.backoff_after_s
+    }
+
+    /// One cycle of backing off: the joints move up the gradient of the arm's clearance to the
+    /// person (finite differences of the monitor's clearance), at the joint speed that opens it
+    /// at `backoff_speed_m_s` (at most `BACKOFF_MAX_RAD_S`), within the joint limits (the
+    /// guard). The gradient, not a direction of the flange: the part of the arm nearest the
+    /// person may be any link, and moving the flange away can swing another toward it.
+    fn backoff_one_cycle(&mut self) -> Result<(), Status> {
         let n = self.model.dofs();
         let state = *self.guard.state();
-        let v = u * self.config.separation.evade_speed_m_s;
-        let twist = Vector6::new(v.x, v.y, v.z, 0.0, 0.0, 0.0);
+        let mut q = state.q;
+        let c0 = self.monitor.clearance_m(&self.model, &q[..n]);
+        let mut gradient = [0.0; MAX_JOINTS];
+        let mut norm2 = 0.0;
+        for i in 0..n {
+            q[i] += BACKOFF_STEP_RAD;
+            gradient[i] = (self.monitor.clearance_m(&self.model, &q[..n]) - c0) / BACKOFF_STEP_RAD;
+            q[i] = state.q[i];
+            norm2 += gradient[i] * gradient[i];
+        }
         let mut qd = [0.0; MAX_JOINTS];
-        self.ik
-            .joint_velocity(&self.model, &state.q[..n], &twist, &mut qd[..n])
-            .map_err(|_| Status::FaultInternal)?;
+        if norm2.is_finite() && norm2 > 1e-12 {
+            let norm = norm2.sqrt();
+            let speed = (self.config.separation.backoff_speed_m_s / norm).min(BACKOFF_MAX_RAD_S);
+            for i in 0..n {
+                qd[i] = gradient[i] / norm * speed;
+            }
+        }
         let qdd = [0.0; MAX_JOINTS];
         self.guard.track_velocity(&qd[..n], &qdd[..n]).map_err(|_| Status::FaultInternal)
     }

@@ -130,7 +130,7 @@ impl Controller {
         self.separation_stop_time_s = Real::INFINITY;
         self.separation_stop_time_gripper_s = Real::INFINITY;
         self.offering_distance_m = Real::INFINITY;
-        self.evade_direction = None;
+        self.backoff_allowed = false;
         let Some(person) = self.person else { return };
         let n = self.model.dofs();
         let dt = self.config.cycle_s;
@@ -170,7 +170,7 @@ impl Controller {
             }
         }
         if let Some(f) = flange {
-            self.evade_direction = self.evade_direction_from(&person, &f);
+            self.backoff_allowed = self.person_not_closing_in(&person, &f);
         }
         // The hand-over: slow, and near the offering arm (see `SeparationConfig`).
         let handover = tool_speed <= sep.handover_speed_m_s && self.offering_distance_m < sep.handover_zone_m;
@@ -266,32 +266,15 @@ impl Controller {
         };
     }
 
-    /// The direction (unit, base frame) a stopped arm's flange backs away in: straight away
-    /// from the nearest capsule (not of the offering arm) within `evade_distance_m` of it that
-    /// closes on it faster than `evade_closing_m_s`; `None` when none does.
-    fn evade_direction_from(&self, person: &crate::io::Human, flange: &Vec3) -> Option<Vec3> {
-        let sep = &self.config.separation;
-        let mut best: Option<(Real, Vec3)> = None;
-        for (i, (c, kind)) in person.body().iter().zip(person.capsule_kinds()).enumerate() {
-            if *kind == CapsuleKind::Offering {
-                continue;
-            }
+    /// Whether no person capsule closes on the flange faster than `backoff_closing_m_s`: a
+    /// stopped arm may back off from a person who is not coming at it (see `SeparationConfig`).
+    fn person_not_closing_in(&self, person: &crate::io::Human, flange: &Vec3) -> bool {
+        let limit = self.config.separation.backoff_closing_m_s;
+        person.body().iter().enumerate().all(|(i, c)| {
             let away = flange - closest_on_segment(flange, &c.a_in_base_m, &c.b_in_base_m);
             let d = away.norm();
-            if d <= 0.0 {
-                continue;
-            }
-            let surface = d - c.radius_m;
-            let closing = self.person_velocity_m_s[i].dot(&away) / d;
-            if surface < sep.evade_distance_m
-                && closing > sep.evade_closing_m_s
-                && closing <= sep.evade_closing_max_m_s
-                && best.is_none_or(|(b, _)| surface < b)
-            {
-                best = Some((surface, away / d));
-            }
-        }
-        best.map(|(_, u)| u)
+            d <= 0.0 || self.person_velocity_m_s[i].dot(&away) / d <= limit
+        })
     }
 
     /// Plans the fastest brake at the full limits from `from` into `brake_plan` (as the guard's

@@ -545,8 +545,8 @@ impl PyController {
     #[pyo3(signature = (robot, q0, cycle_s=0.01, *, cartesian_velocity_max_m_s=None, cartesian_acceleration_max_m_s2=None,
         cartesian_jerk_max_m_s3=None, stop_clearance_m=None, slow_clearance_m=None, external_torque_n_m=None,
         target_lost_s=None, max_suspended_s=None, max_primitive_s=None, measurement_noise_m=None,
-        process_noise=None, tracker_model=None, limb_speed_m_s=None, body_speed_m_s=None, offering_speed_m_s=None, limb_acceleration_m_s2=None, body_acceleration_m_s2=None, evade_distance_m=None, evade_closing_m_s=None,
-        evade_speed_m_s=None, reaction_s=None,
+        process_noise=None, tracker_model=None, limb_speed_m_s=None, body_speed_m_s=None, offering_speed_m_s=None, limb_acceleration_m_s2=None, body_acceleration_m_s2=None, backoff_after_s=None,
+        backoff_closing_m_s=None, backoff_speed_m_s=None, reaction_s=None,
         handover_speed_m_s=None, handover_clearance_m=None, handover_zone_m=None, tool_capsules=None,
         gripper_links=None))]
     #[allow(clippy::too_many_arguments)]
@@ -572,9 +572,9 @@ impl PyController {
         offering_speed_m_s: Option<f64>,
         limb_acceleration_m_s2: Option<f64>,
         body_acceleration_m_s2: Option<f64>,
-        evade_distance_m: Option<f64>,
-        evade_closing_m_s: Option<f64>,
-        evade_speed_m_s: Option<f64>,
+        backoff_after_s: Option<f64>,
+        backoff_closing_m_s: Option<f64>,
+        backoff_speed_m_s: Option<f64>,
         reaction_s: Option<f64>,
         handover_speed_m_s: Option<f64>,
         handover_clearance_m: Option<f64>,
@@ -605,9 +605,9 @@ impl PyController {
         set(&mut c.separation.offering_speed_m_s, offering_speed_m_s);
         set(&mut c.separation.limb_acceleration_m_s2, limb_acceleration_m_s2);
         set(&mut c.separation.body_acceleration_m_s2, body_acceleration_m_s2);
-        set(&mut c.separation.evade_distance_m, evade_distance_m);
-        set(&mut c.separation.evade_closing_m_s, evade_closing_m_s);
-        set(&mut c.separation.evade_speed_m_s, evade_speed_m_s);
+        set(&mut c.separation.backoff_after_s, backoff_after_s);
+        set(&mut c.separation.backoff_closing_m_s, backoff_closing_m_s);
+        set(&mut c.separation.backoff_speed_m_s, backoff_speed_m_s);
         set(&mut c.separation.reaction_s, reaction_s);
         set(&mut c.separation.handover_speed_m_s, handover_speed_m_s);
         set(&mut c.separation.handover_clearance_m, handover_clearance_m);
@@ -1136,9 +1136,9 @@ impl PyController {
         d.set_item("offering_speed_m_s", sep.offering_speed_m_s)?;
         d.set_item("limb_acceleration_m_s2", sep.limb_acceleration_m_s2)?;
         d.set_item("body_acceleration_m_s2", sep.body_acceleration_m_s2)?;
-        d.set_item("evade_distance_m", sep.evade_distance_m)?;
-        d.set_item("evade_closing_m_s", sep.evade_closing_m_s)?;
-        d.set_item("evade_speed_m_s", sep.evade_speed_m_s)?;
+        d.set_item("backoff_after_s", sep.backoff_after_s)?;
+        d.set_item("backoff_closing_m_s", sep.backoff_closing_m_s)?;
+        d.set_item("backoff_speed_m_s", sep.backoff_speed_m_s)?;
         d.set_item("body_speed_m_s", sep.body_speed_m_s)?;
         d.set_item("reaction_s", sep.reaction_s)?;
         d.set_item("handover_speed_m_s", sep.handover_speed_m_s)?;

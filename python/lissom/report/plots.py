@@ -11,6 +11,7 @@ per joint with the limits dashed, like the paper's figures 11 and 12), :func:`ti
 from __future__ import annotations
 
 import os
+from typing import Any
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 
@@ -94,30 +95,52 @@ def _state_spans(t: np.ndarray, states: list[str]) -> list[tuple[float, float, s
     return spans
 
 
+def _band(ax: Any, t: np.ndarray, values: list[str], y0: float, y1: float, colors: dict[str, Any]) -> None:
+    """Spans of ``values`` as colored bands between ``y0`` and ``y1``, labeled where wide."""
+    total = max(float(t[-1]), 1e-9)
+    for start, end, value in _state_spans(t, values):
+        ax.axvspan(start, end, ymin=y0, ymax=y1, color=colors[value])
+        if end - start > 0.04 * total and value:
+            ax.text(0.5 * (start + end), 0.5 * (y0 + y1), value, ha="center", va="center", fontsize=7)
+
+
 def timeline_figure(result: RunResult) -> Figure:
-    """Tool position (x, y, z in the robot base frame) over bands of the supervisor state, with
-    the primitives and the events marked."""
+    """The paper's figure 13 for a run: bands of the supervisor state, the task phase and the
+    active primitive's mode in its task frame; the speed factor and the cost at the tool; the
+    tool position (x, y, z in the robot base frame) against the object's, with the events."""
     log = result.log
     t = log["t_s"]
-    fig, (ax_state, ax_pos) = plt.subplots(
-        2, 1, figsize=(11, 6.5), sharex=True, gridspec_kw={"height_ratios": [1, 3]}
+    fig, (ax_state, ax_law, ax_pos) = plt.subplots(
+        3, 1, figsize=(11, 8), sharex=True, gridspec_kw={"height_ratios": [1.4, 1, 3]}
     )
     for start, end, state in _state_spans(t, log["state"]):
-        ax_state.axvspan(start, end, ymin=0.5, ymax=1.0, color=STATE_COLORS.get(state, "#999999"))
         ax_pos.axvspan(start, end, color=STATE_COLORS.get(state, "#999999"), alpha=0.12)
-    prim_colors = plt.get_cmap("Pastel1").colors
-    names = sorted(set(log["primitive"]))
-    for start, end, prim in _state_spans(t, log["primitive"]):
-        ax_state.axvspan(
-            start, end, ymin=0.0, ymax=0.5, color=prim_colors[names.index(prim) % len(prim_colors)]
-        )
-        if end - start > 0.04 * max(float(t[-1]), 1e-9):
-            ax_state.text(0.5 * (start + end), 0.25, prim, ha="center", va="center", fontsize=8)
-    for start, end, state in _state_spans(t, log["state"]):
-        if end - start > 0.04 * max(float(t[-1]), 1e-9):
-            ax_state.text(0.5 * (start + end), 0.75, state, ha="center", va="center", fontsize=8)
-    ax_state.set_yticks([0.25, 0.75], ["primitive", "state"])
+    pastel = plt.get_cmap("Pastel1").colors
+    phases = sorted(set(log["primitive"]))
+    frames = log.get("frame") or [""] * len(log["mode"])
+    modes = [f"{m} ({f})" if f else m for m, f in zip(log["mode"], frames, strict=True)]
+    mode_names = sorted(set(modes))
+    _band(
+        ax_state, t, log["state"], 2 / 3, 1.0, {s: STATE_COLORS.get(s, "#999999") for s in set(log["state"])}
+    )
+    _band(
+        ax_state,
+        t,
+        log["primitive"],
+        1 / 3,
+        2 / 3,
+        {p: pastel[phases.index(p) % len(pastel)] for p in phases},
+    )
+    set2 = plt.get_cmap("Set3").colors
+    _band(ax_state, t, modes, 0.0, 1 / 3, {m: set2[mode_names.index(m) % len(set2)] for m in mode_names})
+    ax_state.set_yticks([1 / 6, 0.5, 5 / 6], ["mode (frame)", "task phase", "state"])
     ax_state.set_ylim(0, 1)
+    if "speed_factor" in log:
+        ax_law.plot(t, log["speed_factor"], lw=1.2, label="speed factor ds/dt")
+        ax_law.plot(t, log["cost"], lw=1.0, label="cost at the tool")
+        ax_law.set_ylim(-0.05, 1.05)
+        ax_law.legend(fontsize=8, loc="upper right")
+    ax_law.grid(alpha=0.3)
     for axis, name in enumerate("xyz"):
         ax_pos.plot(t, log["tcp_meas"][:, axis], lw=1.4, label=f"tool {name}")
         ax_pos.plot(
@@ -138,7 +161,7 @@ def timeline_figure(result: RunResult) -> Figure:
     ax_pos.set_xlabel("time [s]")
     ax_pos.grid(alpha=0.3)
     ax_pos.legend(fontsize=8, loc="lower right", ncol=4)
-    fig.suptitle(f"{result.scenario.name} / {result.driver_name}: supervisor timeline and tool position")
+    fig.suptitle(f"{result.scenario.name} / {result.driver_name}: supervisor, primitives and tool position")
     fig.tight_layout()
     return fig
 

@@ -230,9 +230,6 @@ class DriverConfig:
     it [m/s] (``SegmentationConfig``): the grasp approach that follows is defined in the object
     frame and starts from where the tool is, so the entry need not be tight, and the noisy
     estimate of a swaying object rarely grants the default 2 cm and 5 cm/s."""
-    evade_speed_m_s: float = 0.0
-    """How fast a stopped arm backs away from a limb closing in
-    (``ControllerConfig.evade_speed_m_s``; 0: it holds its stop) [m/s]."""
     controller_tracker_model: str = "imm"
     """The controller's object tracker (``ControllerConfig.tracker_model``): the IMM bank follows
     a swaying hand with less lag than one constant-velocity filter, and the grasp closes on

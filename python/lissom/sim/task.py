@@ -490,7 +490,6 @@ def _make_controller(arm: Arm, q_home: F64, cycle_s: float, tcp_from_flange_m: f
             measurement_noise_m=c.measurement_noise_m,
             process_noise=c.process_noise,
             tracker_model=c.controller_tracker_model,
-            evade_speed_m_s=c.evade_speed_m_s,
             target_lost_s=c.lost_after_s,
             # Speed and separation monitoring's constant term, and the gripper the model lacks.
             stop_clearance_m=c.separation_margin_m,
