@@ -18,7 +18,7 @@ __all__ = ["APPROACH_TILTS_RAD", "GRASP_POINT_ABOVE_CENTER_M", "GraspGeometry", 
 F64 = npt.NDArray[np.float64]
 
 # The object's grasp point, above its centre (between the fingers when grasped from the side):
-# high on the 12 cm object, so that the finger tips (past the tool point, tilted down toward the
+# high on the 16 cm object, so that the finger tips (past the tool point, tilted down toward the
 # person) keep clear of the forearm under it.
 GRASP_POINT_ABOVE_CENTER_M = 0.045
 # The gripper tilts an approach may take (down from horizontal) when the configured one leaves

@@ -35,10 +35,11 @@ UPPER_ARM_LENGTH_M = 0.32
 FOREARM_LENGTH_M = 0.3
 ARM_RADIUS_M = 0.045
 HAND_RADIUS_M = 0.045
-# The object stands on the palm: its centre is this far above the hand's centre.
-OBJECT_ABOVE_HAND_M = 0.1
+# The object (16 cm tall, a bottle) stands on the palm: its centre is this far above the hand's
+# centre.
+OBJECT_ABOVE_HAND_M = 0.12
 OBJECT_RADIUS_M = 0.025
-OBJECT_HALF_HEIGHT_M = 0.06
+OBJECT_HALF_HEIGHT_M = 0.08
 GAZE_AWAY_RAD = math.radians(100.0)
 GAZE_TURN_S = 0.5
 INTRUSION_REACH_S = 0.6
