@@ -287,3 +287,20 @@ def test_the_small_campaign_writes_its_report_and_a_reproducer_per_failure(small
     counts = small_campaign["classes"]
     assert sum(counts.values()) == CAMPAIGN_RUNS
     assert small_campaign["success_rate"]["value"] == counts["handed_over"] / CAMPAIGN_RUNS
+
+
+# ---- the safety floor on the wide distribution: pan-tilt heads, longer intrusions ----
+
+WIDE_RUNS = int(os.environ.get("LISSOM_CAMPAIGN_RUNS", "20")) // 2
+
+
+def test_a_small_wide_campaign_with_heads_keeps_the_safety_floor(tmp_path: Path) -> None:
+    out = tmp_path / "wide"
+    assert main(["campaign", "--distribution", "wide", "--n", str(WIDE_RUNS), "--seed", str(CAMPAIGN_SEED),
+                 "--workers", "2", "--out", str(out), "--quiet"]) in (0, 1)  # fmt: skip
+    campaign = json.loads((out / "campaign.json").read_text())
+    assert campaign["finished"] == WIDE_RUNS
+    bad = [(r["index"], r["class"], r.get("error")) for r in campaign["runs"] if r["class"] in SAFETY_CLASSES]
+    assert not bad, bad
+    # The draw covers the new scenario keys: some runs carry a head.
+    assert any(r["scenario"].get("head", {}).get("motion", "none") != "none" for r in campaign["runs"])

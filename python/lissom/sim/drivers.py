@@ -39,6 +39,7 @@ __all__ = [
     "PersonCapsules",
     "ReactiveDriver",
     "VisionMeasurement",
+    "grasp_geometry",
     "make_driver",
     "tool_pose",
 ]
@@ -302,14 +303,7 @@ class ReactiveDriver:
         self.estimator = _Estimator(estimator, self.config)
         self.capsules = RobotCapsules(arm, tcp_from_flange_m)
         c = self.config
-        self.geometry = GraspGeometry(
-            arm,
-            tcp_from_flange_m=tcp_from_flange_m,
-            approach_tilt_rad=c.approach_tilt_rad,
-            pregrasp_offset_m=c.pregrasp_offset_m,
-            reach_fraction=c.reach_fraction,
-            ik_seed_q=c.ik_seed_q,
-        )
+        self.geometry = grasp_geometry(arm, tcp_from_flange_m, c)
         self._within_reach = self.geometry.within_reach
         self._ik = self.geometry.ik
         self.tcp = self.geometry.tcp
@@ -730,6 +724,19 @@ class ReactiveDriver:
             self.gripper_closed_s = t
             events.append(("gripper_close", f"tool {error * 1000:.1f} mm from the grasp point"))
             events.append(("primitive", "grasp -> hold"))
+
+
+def grasp_geometry(arm: Arm, tcp_from_flange_m: float, config: DriverConfig) -> GraspGeometry:
+    """The grasp geometry of ``config`` (tilt, pre-grasp offset, reach, IK seed) for ``arm``."""
+    c = config
+    return GraspGeometry(
+        arm,
+        tcp_from_flange_m=tcp_from_flange_m,
+        approach_tilt_rad=c.approach_tilt_rad,
+        pregrasp_offset_m=c.pregrasp_offset_m,
+        reach_fraction=c.reach_fraction,
+        ik_seed_q=c.ik_seed_q,
+    )
 
 
 def make_driver(kind: str, arm: Arm, *, cycle_s: float, tcp_from_flange_m: float) -> Driver:

@@ -87,20 +87,12 @@ def reachable_mask(t_s: npt.NDArray[np.float64], object_center_in_base: npt.NDAr
     the forward seed. The task's geometry with no timers: it says where the object is, not what
     any driver decided."""
     from lissom import robot
-    from lissom.sim.drivers import DriverConfig
-    from lissom.sim.grasp import GraspGeometry
+    from lissom.sim.drivers import DriverConfig, grasp_geometry
     from lissom.sim.run import ARM_IN_BASE
     from lissom.sim.scene import TCP_FROM_FLANGE_M
 
     c = DriverConfig()
-    geometry = GraspGeometry(
-        robot.lwr4(),
-        tcp_from_flange_m=TCP_FROM_FLANGE_M,
-        approach_tilt_rad=c.approach_tilt_rad,
-        pregrasp_offset_m=c.pregrasp_offset_m,
-        reach_fraction=c.reach_fraction,
-        ik_seed_q=c.ik_seed_q,
-    )
+    geometry = grasp_geometry(robot.lwr4(), TCP_FROM_FLANGE_M, c)
     out = np.zeros(len(t_s), dtype=bool)
     home = np.array(c.home_q)
     for k, center in enumerate(object_center_in_base):

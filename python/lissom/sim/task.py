@@ -29,9 +29,8 @@ import numpy as np
 import numpy.typing as npt
 
 from lissom.robot import Arm
-from lissom.sim.drivers import Command, DriverConfig, Observation
+from lissom.sim.drivers import Command, DriverConfig, Observation, grasp_geometry
 from lissom.sim.geometry import norm
-from lissom.sim.grasp import GraspGeometry
 
 if TYPE_CHECKING:
     from lissom.controller import ControllerCommand, JointPlan, NativeHuman
@@ -117,14 +116,7 @@ class ControllerDriver:
         self.config = config or DriverConfig()
         c = self.config
         self.tcp_from_flange_m = tcp_from_flange_m
-        self.geometry = GraspGeometry(
-            arm,
-            tcp_from_flange_m=tcp_from_flange_m,
-            approach_tilt_rad=c.approach_tilt_rad,
-            pregrasp_offset_m=c.pregrasp_offset_m,
-            reach_fraction=c.reach_fraction,
-            ik_seed_q=c.ik_seed_q,
-        )
+        self.geometry = grasp_geometry(arm, tcp_from_flange_m, c)
         self.q_home = np.array(c.home_q, dtype=float)
         self.controller = _make_controller(arm, self.q_home, cycle_s, tcp_from_flange_m, c)
         self.phase = TaskPhase.WAITING
