@@ -127,3 +127,24 @@ def test_the_retreat_switch_at_t1_is_continuous() -> None:
     assert q_res[around].max() <= q_res[moving].max() + 1e-9
     assert qd_res[around].max() <= qd_res[moving].max() + 1e-9
     assert qdd_step[around].max() <= 1.0 + 1e-9
+
+
+def test_the_tool_lag_is_found_beyond_a_second_and_over_the_grasp_window_only() -> None:
+    from lissom.sim.metrics import TOOL_LAG_MAX_S, estimate_lag_s
+
+    # A follower 1.2 s behind a sway (the former 1 s search window capped such an answer).
+    t = np.arange(0.0, 6.0, 0.01)
+    truth = np.stack([0.1 * np.sin(2.0 * t), 0.05 * np.cos(1.3 * t), 0.02 * t], axis=1)
+    delayed = np.stack(
+        [0.1 * np.sin(2.0 * (t - 1.2)), 0.05 * np.cos(1.3 * (t - 1.2)), 0.02 * (t - 1.2)], axis=1
+    )
+    assert abs(estimate_lag_s(t, truth, delayed, max_lag_s=TOOL_LAG_MAX_S) - 1.2) < 0.011
+    # In a run: the window ends at the grasp and lies within the last 2 s before it.
+    from lissom.sim.metrics import TOOL_WINDOW_S, tool_tracking_mask
+
+    r = run("nominal")
+    window = tool_tracking_mask(r)
+    grasp = next(e["t_s"] for e in r.events if e["kind"] == "grasp")
+    times = r.log["t_s"][window]
+    assert len(times) > 50
+    assert times.max() < grasp and times.min() >= grasp - TOOL_WINDOW_S - 1e-9

@@ -39,6 +39,25 @@ def tracking_mask(result: RunResult) -> npt.NDArray[np.bool_]:
     return (state == "executing") & np.isin(primitive, ["approach", "grasp", "hold"]) & has_estimate
 
 
+# The tool tracks the object over the last this long before the grasp [s]: from the end of the
+# approach to the grasp, the same window for every driver; the tool's lag is searched up to
+# TOOL_LAG_MAX_S, which the answer reaching says in ``tracking_lag_s.tool_at_bound``.
+TOOL_WINDOW_S = 2.0
+TOOL_LAG_MAX_S = 1.5
+
+
+def tool_tracking_mask(result: RunResult) -> npt.NDArray[np.bool_]:
+    """Cycles of the ``TOOL_WINDOW_S`` before the grasp in which the driver executes (none
+    without a grasp)."""
+    log = result.log
+    t = log["t_s"]
+    grasps = [e["t_s"] for e in result.events if e["kind"] == "grasp"]
+    if not grasps:
+        return np.zeros(len(t), dtype=bool)
+    t_grasp = grasps[0]
+    return (t >= t_grasp - TOOL_WINDOW_S) & (t < t_grasp) & (np.array(log["state"]) == "executing")
+
+
 def estimate_lag_s(t_s: F64, truth: F64, follower: F64, max_lag_s: float = 1.0) -> float:
     """The delay that best aligns ``follower`` with ``truth`` (both ``(n, 3)`` on the grid
     ``t_s``): the lag minimizing the RMS of ``follower(t) - truth(t - lag)``, each with its
@@ -137,19 +156,26 @@ def metrics(result: RunResult) -> dict[str, Any]:
         tracking = {"rms": round(float(np.sqrt((err**2).mean())), 5), "max": round(float(err.max()), 5)}
         raw = log["target_measurement"]
         have = mask & ~np.isnan(raw[:, 0])
-        lag_tool = estimate_lag_s(t[mask], truth[mask], log["tcp_meas"][mask])
         lag_est = estimate_lag_s(t[mask], truth[mask], est[mask])
-        grasp_truth = truth[mask] + np.array([0.0, 0.0, GRASP_POINT_ABOVE_CENTER_M])
-        tool_err = np.linalg.norm(
-            (log["tcp_meas"][mask] - log["tcp_meas"][mask].mean(axis=0))
-            - (grasp_truth - grasp_truth.mean(axis=0)),
-            axis=1,
-        )
         raw_err = np.linalg.norm(raw[have] - truth[have], axis=1) if have.any() else np.array([math.nan])
     else:
         tracking = {"rms": None, "max": None}
-        lag_tool = lag_est = math.nan
-        tool_err = raw_err = np.array([math.nan])
+        lag_est = math.nan
+        raw_err = np.array([math.nan])
+    # The tool against the object's grasp point, over the window where it tracks it; each with
+    # its mean removed so that the constant offset between them (the grasp geometry) does not
+    # count.
+    window = tool_tracking_mask(result)
+    if window.sum() >= 10:
+        tool = log["tcp_meas"][window]
+        grasp_truth = truth[window] + np.array([0.0, 0.0, GRASP_POINT_ABOVE_CENTER_M])
+        lag_tool = estimate_lag_s(t[window], grasp_truth, tool, max_lag_s=TOOL_LAG_MAX_S)
+        tool_err = np.linalg.norm(
+            (tool - tool.mean(axis=0)) - (grasp_truth - grasp_truth.mean(axis=0)), axis=1
+        )
+    else:
+        lag_tool = math.nan
+        tool_err = np.array([math.nan])
     events = result.events
     counts = {k: sum(1 for e in events if e["kind"] == k) for k in ("suspend", "resume", "stop")}
     end = len(t) if result.handover_time_s is None else int(np.searchsorted(t, result.handover_time_s)) + 1
@@ -187,7 +213,11 @@ def metrics(result: RunResult) -> dict[str, Any]:
         "tracking_error_m": tracking,
         "raw_measurement_error_m": {"rms": clean(rms(raw_err))},
         "tool_tracking_error_m": {"rms": clean(rms(tool_err))},
-        "tracking_lag_s": {"tool": clean(lag_tool), "estimate": clean(lag_est)},
+        "tracking_lag_s": {
+            "tool": clean(lag_tool),
+            "tool_at_bound": bool(math.isfinite(lag_tool) and lag_tool >= TOOL_LAG_MAX_S - 0.011),
+            "estimate": clean(lag_est),
+        },
         "joint_jerk_rms_rad_s3": clean(jerk_rms),
         "log_dimensionless_jerk": clean(ldlj),
         "realtime_factor": round(result.simulated_s / result.wall_s, 2) if result.wall_s > 0 else None,
