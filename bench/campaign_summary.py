@@ -56,6 +56,60 @@ def _percentiles(values: list[float]) -> str:
     return " / ".join(f"{np.percentile(v, p):.2f}" for p in (50, 90, 99)) + f" / {v.max():.2f}"
 
 
+def _reachable(runs: list[dict]) -> list[str]:
+    """The success rate over the runs whose object was within reach (every class but
+    ``aborted_unreachable``), the issue's measure."""
+    reachable = [r for r in runs if r["class"] != "aborted_unreachable"]
+    return ["", "## Runs with the object within reach", "", f"Handed over: {_rate(reachable)}."]
+
+
+def _median(values: list[float]) -> str:
+    return f"{np.median(values):.2f}" if values else "–"
+
+
+def _against_baselines(runs: list[dict]) -> list[str]:
+    """lissom and each baseline on the same draws: classes, and medians over the runs where
+    every driver handed over (paired) and over each driver's own hand-overs."""
+    drivers = ["lissom"] + sorted(runs[0].get("baselines", {}))
+
+    def record(r: dict, d: str) -> dict:
+        if d == "lissom":
+            return {"class": r["class"], **r.get("metrics", {})}
+        return r.get("baselines", {}).get(d, {"class": "crash"})
+
+    classes = ["handed_over", "contact_moving", "contact_still", "limit_breach", "fault", "crash", "timeout"]
+    lines = [
+        "",
+        "## Against the baselines, on the same draws",
+        "",
+        "| driver | "
+        + " | ".join(classes)
+        + " | hand-over time p50 [s] (own / all handed over) | joint jerk RMS p50 [rad/s³] | tool tracking error p50 [m] |",
+        "|---" * (len(classes) + 4) + "|",
+    ]
+    both = [r for r in runs if all(record(r, d)["class"] == "handed_over" for d in drivers)]
+    for d in drivers:
+        recs = [record(r, d) for r in runs]
+        counts = [str(sum(x["class"] == c for x in recs)) for c in classes]
+        own = [x["handover_time_s"] for x in recs if x["class"] == "handed_over"]
+        paired = [record(r, d)["handover_time_s"] for r in both]
+        jerk = [x["joint_jerk_rms_rad_s3"] for x in recs if x["class"] == "handed_over"]
+        tool = [
+            x["tool_tracking_error_m"]["rms"]
+            for x in recs
+            if x["class"] == "handed_over" and x.get("tool_tracking_error_m", {}).get("rms") is not None
+        ]
+        lines.append(
+            f"| {d} | "
+            + " | ".join(counts)
+            + f" | {_median(own)} / {_median(paired)} | {_median(jerk)} | "
+            + (f"{np.median(tool):.4f}" if tool else "–")
+            + " |"
+        )
+    lines += ["", f"{len(both)} runs handed over with every driver (the paired medians)."]
+    return lines
+
+
 def summarize(campaign: dict, timing: dict) -> str:
     runs = campaign["runs"]
     n = len(runs)
@@ -132,6 +186,9 @@ def summarize(campaign: dict, timing: dict) -> str:
             ("dropouts >= 1 s in all", [r for r in runs if dropout_s(r) >= 1.0]),
         ],
     )
+    lines += _reachable(runs)
+    if campaign.get("baselines"):
+        lines += _against_baselines(runs)
     failing = [r for r in runs if r["class"] in FAILURE_CLASSES]
     lines += [
         "",
