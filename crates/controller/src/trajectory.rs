@@ -203,11 +203,11 @@ impl JointTrajectory {
         }
         let mut input = limits_input(limits, speed_fraction);
         input.synchronization = Synchronization::Time;
-        for i in 0..dofs {
+        for (i, &goal) in goal_q.iter().enumerate() {
             input.current_position[i] = start.q[i];
             input.current_velocity[i] = start.qd[i];
             input.current_acceleration[i] = start.qdd[i];
-            input.target_position[i] = goal_q[i];
+            input.target_position[i] = goal;
         }
         let mut piece = Trajectory::new();
         plan(&input, &mut piece).map_err(|error| TrajectoryError::Plan { index: 0, error })?;

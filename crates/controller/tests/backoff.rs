@@ -80,12 +80,6 @@ fn run(closing_m_s: Real, seconds: Real) -> Trace {
         let h = hand_at(t, &hand);
         r.step_with(&[], Some(&h), None, None);
         let row = r.trace.last().expect("row");
-        if std::env::var("BACKOFF_DEBUG").is_ok() && k % 20 == 0 {
-            eprintln!(
-                "{t:.2} {:?} {:?} slack {:.3} gap {:.3} clr {:.3}",
-                row.state, row.status, r.command.separation_slack_m, out.flange_gap_m[k], r.command.clearance_m
-            );
-        }
         if row.state == SupervisorState::Stopped && out.stopped_at.is_none() {
             out.stopped_at = Some(k);
         }

@@ -1,6 +1,8 @@
 //! How far a person capsule can move (`PersonReach`), the separation's growth, and its inverse
 //! the slow-down uses; and the plans a task builds (`JointTrajectory::then`, `from_state`).
 
+#![allow(clippy::needless_range_loop)] // joint loops read clearer with the index
+
 mod common;
 
 use common::*;
