@@ -173,9 +173,9 @@ class ControllerConfig:
     other link, and the gripper against the other limbs, keeps the full separation; within the
     zone the tool is slowed to that speed. A stop for a predicted collision that lasts
     ``backoff_after_s`` = 1 s with the person still too close but not closing in (nothing coming
-    closer to the flange faster than ``backoff_closing_m_s`` = 0.05 m/s) backs the arm off, up
-    the gradient of its clearance at ``backoff_speed_m_s`` = 0.1 m/s, until the separation is
-    clear (0: never).
+    closer to the flange faster than ``backoff_closing_m_s`` = 0.05 m/s), and not pressing on
+    the arm, backs the arm off up the gradient of its clearance at ``backoff_speed_m_s`` until
+    the separation is clear; off by default (0; see ``lissom_controller::SeparationConfig``).
     """
 
     robot: Arm

@@ -184,10 +184,13 @@ pub struct SeparationConfig {
     pub backoff_after_s: Real,
     /// See `backoff_after_s` [m/s].
     pub backoff_closing_m_s: Real,
-    /// No back-off while the arm is this close to the person (touching, or nearly) [m]: the
-    /// person is pressing on the arm, and it stays still until they let go.
+    /// No back-off while the arm is this close to the person as perceived (touching, or nearly:
+    /// the perceived person may be centimetres off) [m]; nor while an external torque says
+    /// someone presses on it. It stays still until they let go.
     pub backoff_min_clearance_m: Real,
-    /// See `backoff_after_s` [m/s] (0: never back off).
+    /// See `backoff_after_s` [m/s] (0, the default: never back off). On at 0.1 m/s it lifted
+    /// the hand-overs of a 200-run draw from 21 to 25 %, but in the wider draw an intruding hand
+    /// that started moving caught the backing arm in 21 of 1000 runs.
     pub backoff_speed_m_s: Real,
 }
 
@@ -372,8 +375,8 @@ impl ControllerConfig {
                 body_acceleration_m_s2: 4.0,
                 backoff_after_s: 1.0,
                 backoff_closing_m_s: 0.05,
-                backoff_min_clearance_m: 0.005,
-                backoff_speed_m_s: 0.1,
+                backoff_min_clearance_m: 0.03,
+                backoff_speed_m_s: 0.0,
             },
             time_law: TimeLawLimits { rate_change_max_per_s: 2.0, rate_jerk_max_per_s2: 20.0 },
             costs: CostConfig::default_human(),

@@ -105,6 +105,8 @@ pub struct Controller {
     pub(crate) offering_distance_m: Real,
     /// Whether a stopped arm may back off: the person it stopped for is not closing in.
     pub(crate) backoff_allowed: bool,
+    /// The largest external torque of this cycle over its stop threshold (0 without torques).
+    pub(crate) torque_ratio: Real,
     /// The reach bounding every capsule's that the separation check grew them with, and the
     /// stop time its slack allows: each link group's brake plus the time that reach takes to
     /// cover its slack beyond `slow_clearance_m`, the smaller [s] (for the slow-down).
@@ -211,6 +213,7 @@ impl Controller {
             offering_distance_m: Real::INFINITY,
             separation_reach: crate::config::PersonReach::NONE,
             backoff_allowed: false,
+            torque_ratio: 0.0,
             separation_stop_time_s: Real::INFINITY,
             separation_stop_time_gripper_s: Real::INFINITY,
             separation_links_joints: 0,

@@ -37,6 +37,9 @@ const SLOW_DOWN_LOOKAHEAD_S: [Real; 4] = [0.0, 0.1, 0.2, 0.4];
 /// [rad/s].
 const BACKOFF_STEP_RAD: Real = 1e-3;
 const BACKOFF_MAX_RAD_S: Real = 0.5;
+/// No back-off while an external torque exceeds this fraction of its stop threshold: someone
+/// is pressing on the arm, whatever the perceived clearance says.
+const BACKOFF_MAX_TORQUE_RATIO: Real = 0.2;
 
 /// The largest speed a joint at rest acceleration brakes from within `t_s` at acceleration
 /// limit `a` and jerk limit `j` (two jerk ramps, with a constant-deceleration phase once `t_s`
@@ -110,6 +113,7 @@ impl Controller {
             && sep.backoff_speed_m_s > 0.0
             && self.backoff_allowed
             && self.clearance_m > sep.backoff_min_clearance_m
+            && self.torque_ratio < BACKOFF_MAX_TORQUE_RATIO
             && !(self.separation_slack_m >= 0.0 && self.handover_slack_m >= 0.0)
             && t_s - self.state_since_s >= sep.backoff_after_s
     }

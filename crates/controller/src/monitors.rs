@@ -41,8 +41,13 @@ impl Controller {
     ) -> Option<Trigger> {
         self.update_separation(t_s);
         let mut torque_joint = None;
+        self.torque_ratio = 0.0;
         if let Some(tau) = obs.tau_ext_n_m {
             for (i, value) in tau.iter().enumerate() {
+                let threshold = self.config.thresholds.external_torque_n_m[i];
+                if threshold > 0.0 {
+                    self.torque_ratio = self.torque_ratio.max(value.abs() / threshold);
+                }
                 if value.abs() > self.config.thresholds.external_torque_n_m[i] {
                     torque_joint = Some(i);
                     break;

@@ -10,10 +10,17 @@ use lissom_controller::*;
 const QB: [Real; 7] = [0.6, 0.3, 0.2, -0.9, 0.1, 0.7, 0.3];
 const HAND_RADIUS_M: Real = 0.045;
 
+/// The back-off is off by default; these tests switch it on at 0.1 m/s.
+fn backoff_config() -> ControllerConfig {
+    let mut c = config();
+    c.separation.backoff_speed_m_s = 0.1;
+    c
+}
+
 fn ssm_controller() -> Controller {
     let m = model();
     let monitor = Box::new(CollisionClearance::new(&m, &[]).expect("collision monitor"));
-    Controller::new(m, config(), monitor, &Q0).expect("controller")
+    Controller::new(m, backoff_config(), monitor, &Q0).expect("controller")
 }
 
 /// A hand (a short limb capsule) at `center`, observed at `t_s`.
@@ -38,7 +45,7 @@ struct Trace {
 }
 
 /// The arm moves toward `QB` past a hand near its path and stops for it; then the hand is put
-/// where the arm at rest is 3 cm from it (inside its protective distance) and held still
+/// where the arm at rest is about 4 cm from it (inside its protective distance) and held still
 /// (`closing_m_s` 0) or moved on toward the flange at `closing_m_s`.
 fn run(closing_m_s: Real, seconds: Real) -> Trace {
     let limits = config().joint_limits;
@@ -72,7 +79,7 @@ fn run(closing_m_s: Real, seconds: Real) -> Trace {
         out.flange_gap_m.push(to_flange.norm() - HAND_RADIUS_M);
         if let Some(at) = out.stopped_at {
             if k == at + 1 {
-                hand = flange - to_flange.normalize() * (HAND_RADIUS_M + 0.14);
+                hand = flange - to_flange.normalize() * (HAND_RADIUS_M + 0.16);
             } else if closing_m_s > 0.0 && to_flange.norm() > HAND_RADIUS_M + 0.005 {
                 hand += to_flange.normalize() * closing_m_s * CYCLE_S;
             }
@@ -98,7 +105,7 @@ fn run(closing_m_s: Real, seconds: Real) -> Trace {
 
 #[test]
 fn a_stopped_arm_backs_off_from_a_still_hand_and_then_asks_for_a_new_plan() {
-    let backoff_after_s = config().separation.backoff_after_s;
+    let backoff_after_s = backoff_config().separation.backoff_after_s;
     let t = run(0.0, 12.0);
     let stopped = t.stopped_at.expect("the arm stops for the hand");
     assert!(t.moved_while_stopped, "the stopped arm never backed off");
@@ -117,10 +124,10 @@ fn a_hand_that_keeps_closing_in_holds_the_stop() {
 }
 
 #[test]
-fn no_backoff_when_it_is_switched_off() {
+fn no_backoff_by_default() {
     let m = model();
-    let mut c = config();
-    c.separation.backoff_speed_m_s = 0.0;
+    let c = config();
+    assert_eq!(c.separation.backoff_speed_m_s, 0.0);
     let monitor = Box::new(CollisionClearance::new(&m, &[]).expect("collision monitor"));
     let mut controller = Controller::new(m, c, monitor, &Q0).expect("controller");
     // The same still hand as above, by hand: stop, then hold.
