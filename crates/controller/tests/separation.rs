@@ -265,14 +265,14 @@ fn an_offering_hand_coming_at_the_gripper_finds_it_at_rest() {
 #[test]
 fn the_gripper_may_approach_the_offering_hand_slowly_but_not_another_hand() {
     let m = model();
-    // At rest, a hand 6 cm from the flange: as the offering hand (hand-over) it allows motion,
-    // as another limb it is inside the protective separation.
-    // A hand (sphere) above the flange, raised until it is 5 cm from the arm: closer than the
-    // protective separation at rest (2 m/s * (reaction + cycle) + C = 9 cm), farther than the
-    // hand-over clearance (1 cm).
+    // At rest, a still hand 3 cm from the flange: as the offering hand (hand-over) it allows
+    // motion, as another limb it is inside the protective separation.
+    // A hand (sphere) above the flange, raised until it is 3 cm from the arm: closer than the
+    // protective separation of a still limb at rest (its reach in reaction + cycle, 2 mm at
+    // 10 m/s^2, plus C = 5 cm), farther than the hand-over clearance (1 cm).
     let f = flange_in_base(&Q0);
     let mut hand = f;
-    while arm_gap_m(&m, &Q0, &hand, &hand, FOREARM_RADIUS_M) < 0.05 {
+    while arm_gap_m(&m, &Q0, &hand, &hand, FOREARM_RADIUS_M) < 0.03 {
         hand.z += 0.002;
     }
     for (kind, expect_stop) in [(CapsuleKind::Offering, false), (CapsuleKind::Limb, true)] {
@@ -289,7 +289,7 @@ fn the_gripper_may_approach_the_offering_hand_slowly_but_not_another_hand() {
         let obs = Observation { human: Some(&h), ..Observation::joints(0.0, &Q0, &[0.0; 7]) };
         c.step(&obs, &mut cmd);
         let gap = arm_gap_m(&m, &Q0, &hand, &hand, FOREARM_RADIUS_M);
-        assert!(gap > 0.04 && gap < 0.06, "the hand must be 5 cm from the arm ({gap})");
+        assert!(gap > 0.02 && gap < 0.04, "the hand must be 3 cm from the arm ({gap})");
         let stopped = !(cmd.separation_slack_m >= 0.0 && cmd.handover_slack_m >= 0.0);
         assert_eq!(
             stopped, expect_stop,
