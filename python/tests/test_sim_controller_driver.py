@@ -85,9 +85,10 @@ def test_controller_suspends_while_the_person_looks_away() -> None:
     shipped = shipped_scenario("distracted")
     scenario = replace(shipped, human=replace(shipped.human, distractions=((6.5, 9.0),)))
     m = metrics(simulate(scenario, "controller"))
-    suspend = next(e for e in m["events"] if e["kind"] == "suspend")
-    resume = next(e for e in m["events"] if e["kind"] == "resume")
-    assert suspend["detail"] == "person not looking"
+    # A new task after a stop starts with the tracker reset: a suspend for the target lost lasts
+    # a cycle or two then. The one for the head turn is the first "person not looking".
+    suspend = next(e for e in m["events"] if e["kind"] == "suspend" and e["detail"] == "person not looking")
+    resume = next(e for e in m["events"] if e["kind"] == "resume" and e["t_s"] > suspend["t_s"])
     assert 6.5 <= suspend["t_s"] <= 7.1 and 9.0 <= resume["t_s"] <= 10.0
     assert m["outcome"] == "handed_over"
 
