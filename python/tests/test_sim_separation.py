@@ -61,3 +61,19 @@ def test_a_campaign_contact_while_moving_does_not_come_back(path: Path) -> None:
     cls, evidence = classify(result)
     assert cls != "contact_moving", evidence
     assert evidence["contact_cycles_moving"] == 0
+
+
+KNOWN_CONTACTS = sorted((Path(__file__).parent / "data" / "contact_known").glob("*.toml"))
+
+
+@pytest.mark.parametrize("path", KNOWN_CONTACTS, ids=[p.stem for p in KNOWN_CONTACTS])
+@pytest.mark.xfail(
+    strict=True,
+    reason="known (wide distribution, seed 4242): a fast offering hand (0.67-0.68 m/s) reaching "
+    "into the gripper during its approach, and a swaying hand with an intrusion, touch the arm "
+    "while it still moves: the hand-over rule's closing speed has no acceleration term",
+)
+def test_a_known_contact_while_moving_of_the_wide_campaign(path: Path) -> None:
+    result = simulate(load_scenario(path), "lissom")
+    cls, evidence = classify(result)
+    assert cls != "contact_moving", evidence
