@@ -19,11 +19,6 @@ use lissom_otg::{plan, ControlInterface, Synchronization};
 /// kinematic failure reports an infinite tool speed).
 const MAX_CLOSING_M_S: Real = 5.0;
 
-/// The share of the extra stop time a slack allows that the slow-down grants: the rest pays for
-/// the arm's longer way toward the person during a longer brake, which the slack's inverse
-/// does not see.
-const STOP_TIME_SHARE: Real = 1.0;
-
 /// A target point and its velocity in the base frame.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct TargetMotion {
@@ -251,7 +246,7 @@ impl Controller {
             let stop_time = |brake: Real, slack: Real| {
                 let spare = slack - reserve_m;
                 if spare >= 0.0 {
-                    brake + STOP_TIME_SHARE * reach.extra_time_s(reaction_s + brake, spare)
+                    brake + reach.extra_time_s(reaction_s + brake, spare)
                 } else {
                     brake
                         - (-spare)
